@@ -1,0 +1,198 @@
+"""From Hydra configuration to one validated description of a run.
+
+The YAML files in ``configs/`` choose presets (``algo=aac``, ``env=dual``, ``setting=f10_c1``);
+the full set of keys of each group comes from the typed dataclasses of the package itself
+(``PegInHoleConfig``, ``RandomizationConfig``, ``ActorCriticConfig``, ``AdInfoHRLConfig``,
+``RunConfig``), registered here as Hydra base nodes. So every default has one home, Hydra's
+struct mode rejects unknown keys by name, and the dataclasses' own validation names the field
+and the allowed range — all before an environment or a network is built.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from hydra import compose, initialize_config_dir
+from hydra.core.config_store import ConfigStore
+from hydra.core.global_hydra import GlobalHydra
+from omegaconf import DictConfig, OmegaConf
+
+from aac_rl.agents import ActorCriticConfig
+from aac_rl.envs import PAPER_SETTINGS, PegInHoleConfig, RandomizationConfig
+from aac_rl.hrl import AdInfoHRLConfig
+
+AlgorithmConfig = ActorCriticConfig | AdInfoHRLConfig
+
+LOGGER_BACKENDS = ("csv", "wandb", "tensorboard", "none")
+
+
+@dataclass
+class RunConfig:
+    """Run-level settings (the top-level keys of ``configs/train.yaml``)."""
+
+    seed: int = 0
+    total_frames: int = 100_000
+    """Environment frames collected in the whole run (paper: 1e5)."""
+    frames_per_batch: int = 10
+    """Frames the collector gathers between two rounds of updates."""
+    utd_ratio: float = 1.0
+    """Gradient updates per collected frame (paper: 1)."""
+    buffer_size: int = 1_000_000
+    eval_every: int = 1_000
+    """Evaluate the deterministic policy every this many frames (paper: 1e3)."""
+    eval_episodes: int = 10
+    checkpoint_every: int = 10_000
+    """Checkpoint every this many frames (and at the end). Each checkpoint also ends the
+    training episode in flight, so that a resumed run is identical to an uninterrupted one."""
+    save_replay_buffer: bool = True
+    """Store the replay buffer with each checkpoint: needed for an exact resume."""
+    init_from: str | None = None
+    """Checkpoint (file or run folder) whose agent is re-trained here (transfer learning)."""
+    init_random_frames: int | None = None
+    """Random-action frames at the start; ``None`` takes the algorithm's value (0 with init_from)."""
+    output_dir: str = "runs/default"
+    device: str = "cpu"
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        _require(self.total_frames >= 1, "total_frames", self.total_frames, ">= 1")
+        _require(self.frames_per_batch >= 1, "frames_per_batch", self.frames_per_batch, ">= 1")
+        _require(self.utd_ratio > 0, "utd_ratio", self.utd_ratio, "> 0")
+        _require(self.buffer_size >= 1, "buffer_size", self.buffer_size, ">= 1")
+        _require(self.eval_every >= 1, "eval_every", self.eval_every, ">= 1")
+        _require(self.eval_episodes >= 0, "eval_episodes", self.eval_episodes, ">= 0")
+        _require(
+            self.checkpoint_every >= 1 and self.checkpoint_every % self.frames_per_batch == 0,
+            "checkpoint_every",
+            self.checkpoint_every,
+            f"a positive multiple of frames_per_batch ({self.frames_per_batch})",
+        )
+        if self.init_random_frames is not None:
+            _require(
+                self.init_random_frames >= 0, "init_random_frames", self.init_random_frames, ">= 0"
+            )
+
+
+@dataclass
+class LoggerConfig:
+    backend: str = "csv"
+    """One of csv, wandb, tensorboard, none. Metrics also always go to ``metrics.jsonl``."""
+    project: str = "aac_rl"
+    mode: str = "offline"
+    """wandb mode; offline by default so a run never waits for a login or a network."""
+
+    def __post_init__(self) -> None:
+        _require(self.backend in LOGGER_BACKENDS, "logger.backend", self.backend, LOGGER_BACKENDS)
+        _require(
+            self.mode in ("offline", "online", "disabled"),
+            "logger.mode",
+            self.mode,
+            ("offline", "online", "disabled"),
+        )
+
+
+@dataclass
+class Experiment:
+    """Everything one training run needs, validated."""
+
+    run: RunConfig
+    env: PegInHoleConfig
+    randomization: RandomizationConfig | None
+    algo: AlgorithmConfig
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+
+    @classmethod
+    def from_config(cls, cfg: DictConfig | Mapping[str, Any]) -> Experiment:
+        data = _as_dict(cfg)
+        env = dict(data.pop("env"))
+        randomization = env.pop("randomization", None) or {}
+        randomization = {k: v for k, v in randomization.items() if v is not None}
+        algo = data.pop("algo")
+        logger = data.pop("logger")
+        data.pop("resume", None)
+        return cls(
+            run=_build(RunConfig, data, "the top-level config"),
+            env=PegInHoleConfig.from_dict(env),
+            randomization=RandomizationConfig.from_dict(randomization) if randomization else None,
+            algo=algorithm_config_from_dict(algo),
+            logger=_build(LoggerConfig, logger, "logger"),
+        )
+
+
+def algorithm_config_from_dict(data: Mapping[str, Any]) -> AlgorithmConfig:
+    """Pick the algorithm family from the ``algo`` key and validate the rest through it."""
+    name = data.get("algo")
+    if name == "adinfohrl":
+        return AdInfoHRLConfig.from_dict(data)
+    if name in ("ddpg", "td3", "aac"):
+        return ActorCriticConfig.from_dict(data)
+    raise ValueError(f"algo.algo={name!r} is not one of ('ddpg', 'td3', 'aac', 'adinfohrl')")
+
+
+def config_dir() -> Path:
+    """The ``configs/`` folder (``aac_rl/configs`` links to it, so installs carry it)."""
+    return Path(str(resources.files("aac_rl") / "configs"))
+
+
+def register_base_configs() -> None:
+    """Register the dataclass defaults as the Hydra base node of each config group."""
+    store = ConfigStore.instance()
+    env_defaults = _plain(PegInHoleConfig())
+    env_defaults["randomization"] = _plain(RandomizationConfig())
+    store.store(group="env", name="_base", node=env_defaults)
+    store.store(group="algo", name="_actor_critic", node=_plain(ActorCriticConfig(algo="aac")))
+    store.store(group="algo", name="_adinfohrl", node=_plain(AdInfoHRLConfig()))
+    store.store(name="_run", node=_plain(RunConfig()))
+    store.store(group="logger", name="_base", node=_plain(LoggerConfig()))
+    for name, (friction, clearance_mm) in PAPER_SETTINGS.items():
+        store.store(
+            group="setting",
+            name=name,
+            node={"friction": friction, "clearance_mm": clearance_mm},
+            package="env",
+        )
+
+
+def load_config(config_name: str, overrides: Sequence[str] = ()) -> DictConfig:
+    """Compose ``configs/<config_name>.yaml`` with command-line style ``key=value`` overrides."""
+    register_base_configs()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(config_dir()), version_base=None):
+        return compose(config_name=config_name, overrides=list(overrides))
+
+
+def _build(cls: type, data: Mapping[str, Any], where: str) -> Any:
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ValueError(f"unknown key(s) {unknown} in {where}; valid keys: {sorted(known)}")
+    return cls(**data)
+
+
+def _plain(config: Any) -> dict[str, Any]:
+    """A dataclass as plain YAML-able values (tuples become lists)."""
+    return OmegaConf.to_container(OmegaConf.create(_tuples_to_lists(dataclasses.asdict(config))))
+
+
+def _tuples_to_lists(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _tuples_to_lists(v) for k, v in value.items()}
+    if isinstance(value, (tuple, list)):
+        return [_tuples_to_lists(v) for v in value]
+    return value
+
+
+def _as_dict(cfg: DictConfig | Mapping[str, Any]) -> dict[str, Any]:
+    if isinstance(cfg, DictConfig):
+        return OmegaConf.to_container(cfg, resolve=True)
+    return {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in cfg.items()}
+
+
+def _require(ok: bool, name: str, value: Any, allowed: Any) -> None:
+    if not ok:
+        raise ValueError(f"{name}={value!r} is invalid; allowed: {allowed}")

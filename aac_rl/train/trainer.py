@@ -1,0 +1,189 @@
+"""The training loop behind ``aac-rl train``.
+
+One readable loop, as in TorchRL's ``sota-implementations``: a ``Collector`` runs the agent's
+exploration policy (random actions for the first frames), every batch goes into a uniform replay
+buffer, and ``utd_ratio`` updates per collected frame follow; the agent's ``update`` owns the
+policy delay and its target/snapshot updater. The deterministic policy is evaluated every
+``eval_every`` frames.
+
+Training is cut into *segments* of ``checkpoint_every`` frames. Each segment starts a fresh
+collector on an env re-seeded from (seed, segment), and ends with a checkpoint. Because the
+episode in flight ends at a segment boundary whether or not the run is interrupted, a run killed
+and resumed from its last checkpoint is the same run as one that never stopped.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import time
+from collections import defaultdict
+from collections.abc import Iterator
+from pathlib import Path
+
+import torch
+from omegaconf import OmegaConf
+from torchrl.collectors import Collector
+from tqdm import tqdm
+
+from aac_rl.train.builders import make_agent, make_agent_env, make_logger, make_replay_buffer
+from aac_rl.train.checkpoint import (
+    Progress,
+    load_checkpoint,
+    restore_replay_buffer,
+    restore_rng,
+    save_checkpoint,
+)
+from aac_rl.train.config import Experiment
+from aac_rl.train.evaluation import evaluate
+
+METRICS_NAME = "metrics.jsonl"
+EVAL_SEED_OFFSET = 1_000_003
+"""Evaluation episodes are seeded apart from training ones (seed + this offset)."""
+
+
+class _Timers:
+    """Seconds spent per phase, for the progress bar and the final summary."""
+
+    def __init__(self) -> None:
+        self.total: defaultdict[str, float] = defaultdict(float)
+
+    @contextlib.contextmanager
+    def __call__(self, phase: str) -> Iterator[None]:
+        start = time.perf_counter()
+        yield
+        self.total[phase] += time.perf_counter() - start
+
+
+def train(experiment: Experiment, *, resume: bool = False, config_yaml: str | None = None) -> dict:
+    """Run (or continue) one training run; returns the final evaluation metrics."""
+    run, algo = experiment.run, experiment.algo
+    run_dir = Path(run.output_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    if config_yaml is not None:
+        (run_dir / "config.yaml").write_text(config_yaml)
+    torch.manual_seed(run.seed)
+
+    # Builders: env (for specs) -> agent -> the env the agent's policy runs in, and the rest.
+    spec_env = make_agent_env(experiment.env, experiment.randomization, None, seed=run.seed)
+    agent = make_agent(algo, spec_env, device=run.device)
+    spec_env.close()
+    train_env = make_agent_env(experiment.env, experiment.randomization, agent, seed=run.seed)
+    eval_env = make_agent_env(experiment.env, experiment.randomization, agent, seed=run.seed)
+    replay_buffer = make_replay_buffer(run.buffer_size, algo.batch_size)
+    random_frames = run.init_random_frames
+    if run.init_from is not None:
+        agent.load_state_dict(load_checkpoint(run.init_from)["agent"])
+        random_frames = 0 if random_frames is None else random_frames
+    random_frames = algo.init_random_frames if random_frames is None else random_frames
+
+    progress, logger_state = Progress(next_eval=run.eval_every), None
+    if resume and (run_dir / "checkpoint.pt").exists():
+        state = load_checkpoint(run_dir)
+        agent.load_state_dict(state["agent"])
+        progress = Progress(**state["progress"])
+        logger_state = state["logger"]
+        if not restore_replay_buffer(run_dir, state, replay_buffer):
+            print(f"warning: {run_dir} has no saved replay buffer; resuming with an empty one")
+        _truncate_metrics(run_dir / METRICS_NAME, progress.frames)
+        restore_rng(state)  # last: building the objects above drew from the RNGs
+    logger = make_logger(experiment.logger, run_dir, run_dir.name, logger_state)
+
+    timers = _Timers()
+    last_eval: dict[str, float] = {}
+    bar = tqdm(
+        total=run.total_frames, initial=progress.frames, disable=not run.progress, unit="frame"
+    )
+    while progress.frames < run.total_frames:
+        segment_frames = min(run.checkpoint_every, run.total_frames - progress.frames)
+        train_env.set_seed(run.seed + 7919 * progress.segments)
+        collector = Collector(
+            train_env,
+            agent.exploration_policy,
+            frames_per_batch=run.frames_per_batch,
+            total_frames=segment_frames,
+            init_random_frames=max(0, random_frames - progress.frames),
+        )
+        batches = iter(collector)
+        while True:
+            with timers("collect"):
+                batch = next(batches, None)
+            if batch is None:
+                break
+            batch = batch.reshape(-1)
+            agent.observe(batch)
+            replay_buffer.extend(batch)
+            progress.frames += batch.numel()
+            bar.update(batch.numel())
+
+            if progress.frames >= random_frames and len(replay_buffer) >= algo.batch_size:
+                due = math.floor(progress.frames * run.utd_ratio) - progress.updates
+                for _ in range(due):
+                    with timers("sample"):
+                        sample = replay_buffer.sample()
+                    with timers("update"):
+                        update_metrics = agent.update(sample)
+                    progress.updates += 1
+                if due > 0 and logger is not None:
+                    for name, value in update_metrics.items():
+                        logger.log_scalar(f"train/{name}", float(value), step=progress.frames)
+            else:
+                progress.updates = math.floor(progress.frames * run.utd_ratio)
+
+            if progress.frames >= progress.next_eval and run.eval_episodes > 0:
+                with timers("eval"):
+                    result = evaluate(
+                        eval_env,
+                        agent.policy,
+                        episodes=run.eval_episodes,
+                        seed=run.seed + EVAL_SEED_OFFSET,
+                        max_steps=experiment.env.episode_steps,
+                    )
+                last_eval = result.as_metrics()
+                _record(run_dir, logger, progress.frames, {**last_eval, **_rates(timers, progress)})
+                progress.next_eval += run.eval_every
+                bar.set_postfix(
+                    success=f"{result.success_rate:.2f}", ret=f"{result.mean_return:.2f}"
+                )
+        collector.shutdown(close_env=False)
+        progress.segments += 1
+        with timers("checkpoint"):
+            save_checkpoint(
+                run_dir,
+                agent_state=agent.state_dict(),
+                progress=progress,
+                logger_state=logger.state_dict() if logger is not None else None,
+                replay_buffer=replay_buffer if run.save_replay_buffer else None,
+            )
+    bar.close()
+    summary = {"frames": progress.frames, "updates": progress.updates, **last_eval}
+    summary.update({f"time/{phase}_s": seconds for phase, seconds in timers.total.items()})
+    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+    train_env.close()
+    eval_env.close()
+    return summary
+
+
+def _rates(timers: _Timers, progress: Progress) -> dict[str, float]:
+    return {f"time/{phase}_s": seconds for phase, seconds in timers.total.items()}
+
+
+def _record(run_dir: Path, logger, frames: int, metrics: dict[str, float]) -> None:
+    with open(run_dir / METRICS_NAME, "a") as file:
+        file.write(json.dumps({"frames": frames, **metrics}) + "\n")
+    if logger is not None:
+        for name, value in metrics.items():
+            logger.log_scalar(name, value, step=frames)
+
+
+def _truncate_metrics(path: Path, frames: int) -> None:
+    """Drop the evaluations a killed run logged after its last checkpoint (they are redone)."""
+    if not path.exists():
+        return
+    kept = [line for line in path.read_text().splitlines() if json.loads(line)["frames"] <= frames]
+    path.write_text("".join(line + "\n" for line in kept))
+
+
+def experiment_yaml(cfg) -> str:
+    return OmegaConf.to_yaml(cfg, resolve=True)

@@ -1,0 +1,63 @@
+"""The training loop at a tiny scale: it runs, evaluates, checkpoints, resumes exactly."""
+
+import json
+
+import pytest
+
+from aac_rl.train.config import Experiment, load_config
+from aac_rl.train.trainer import train
+
+
+def _run(overrides, **kwargs):
+    cfg = load_config("train", overrides)
+    return train(Experiment.from_config(cfg), **kwargs)
+
+
+def _evals(run_dir):
+    lines = (run_dir / "metrics.jsonl").read_text().splitlines()
+    return [
+        {k: v for k, v in json.loads(line).items() if not k.startswith("time/")} for line in lines
+    ]
+
+
+@pytest.mark.parametrize("algo", ["ddpg", "td3", "aac", "adinfohrl"])
+def test_every_algorithm_trains_and_evaluates(algo, tiny_overrides, tmp_path):
+    summary = _run(tiny_overrides(f"algo={algo}", run=algo))
+    assert summary["frames"] == 200
+    assert summary["updates"] == 200 - 50  # one per frame after the random frames
+    evals = _evals(tmp_path / algo)
+    assert [e["frames"] for e in evals] == [100, 200]
+    assert 0.0 <= evals[-1]["eval/success_rate"] <= 1.0
+    assert (tmp_path / algo / "checkpoint.pt").is_file()
+
+
+def test_same_seed_same_metrics(tiny_overrides, tmp_path):
+    _run(tiny_overrides(run="a"))
+    _run(tiny_overrides(run="b"))
+    assert _evals(tmp_path / "a") == _evals(tmp_path / "b")
+
+
+def test_killed_and_resumed_run_equals_uninterrupted_run(tiny_overrides, tmp_path, monkeypatch):
+    _run(tiny_overrides("total_frames=300", run="whole"))
+
+    # Kill the second run in the middle of its last segment, after it logged an evaluation
+    # that the resumed run must redo rather than duplicate.
+    import aac_rl.train.trainer as trainer
+
+    real_evaluate, calls = trainer.evaluate, []
+
+    def evaluate_then_die(*args, **kwargs):
+        calls.append(1)
+        result = real_evaluate(*args, **kwargs)
+        if len(calls) == 3:
+            trainer._record(tmp_path / "cut", None, 250, result.as_metrics())
+            raise KeyboardInterrupt
+        return result
+
+    monkeypatch.setattr(trainer, "evaluate", evaluate_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        _run(tiny_overrides("total_frames=300", run="cut"))
+    monkeypatch.setattr(trainer, "evaluate", real_evaluate)
+    _run(tiny_overrides("total_frames=300", run="cut"), resume=True)
+
+    assert _evals(tmp_path / "cut") == _evals(tmp_path / "whole")
