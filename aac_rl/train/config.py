@@ -166,11 +166,22 @@ def load_config(config_name: str, overrides: Sequence[str] = ()) -> DictConfig:
         return compose(config_name=config_name, overrides=list(overrides))
 
 
+_SCALAR_TYPES = {"int": (int,), "float": (int, float), "str": (str,), "bool": (bool,), "None": ()}
+
+
 def _build(cls: type, data: Mapping[str, Any], where: str) -> Any:
-    known = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(data) - known)
+    """``cls(**data)`` after checking that every key is a field and every value has its type."""
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - set(fields))
     if unknown:
-        raise ValueError(f"unknown key(s) {unknown} in {where}; valid keys: {sorted(known)}")
+        raise ValueError(f"unknown key(s) {unknown} in {where}; valid keys: {sorted(fields)}")
+    for name, value in data.items():
+        alternatives = [t.strip() for t in str(fields[name].type).split("|")]
+        if value is None and "None" in alternatives:
+            continue
+        allowed = tuple(t for a in alternatives for t in _SCALAR_TYPES[a])
+        if isinstance(value, bool) and bool not in allowed or not isinstance(value, allowed):
+            raise ValueError(f"{name}={value!r} is invalid; allowed: {' | '.join(alternatives)}")
     return cls(**data)
 
 

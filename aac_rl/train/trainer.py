@@ -7,7 +7,7 @@ policy delay and its target/snapshot updater. The deterministic policy is evalua
 ``eval_every`` frames.
 
 Training is cut into *segments* of ``checkpoint_every`` frames. Each segment starts a fresh
-collector on an env re-seeded from (seed, segment), and ends with a checkpoint. Because the
+collector on a fresh env seeded from (seed, segment), and ends with a checkpoint. Because the
 episode in flight ends at a segment boundary whether or not the run is interrupted, a run killed
 and resumed from its last checkpoint is the same run as one that never stopped.
 """
@@ -65,11 +65,10 @@ def train(experiment: Experiment, *, resume: bool = False, config_yaml: str | No
         (run_dir / "config.yaml").write_text(config_yaml)
     torch.manual_seed(run.seed)
 
-    # Builders: env (for specs) -> agent -> the env the agent's policy runs in, and the rest.
+    # Builders: env (for specs) -> agent -> the envs the agent's policy runs in, and the rest.
     spec_env = make_agent_env(experiment.env, experiment.randomization, None, seed=run.seed)
     agent = make_agent(algo, spec_env, device=run.device)
     spec_env.close()
-    train_env = make_agent_env(experiment.env, experiment.randomization, agent, seed=run.seed)
     eval_env = make_agent_env(experiment.env, experiment.randomization, agent, seed=run.seed)
     replay_buffer = make_replay_buffer(run.buffer_size, algo.batch_size)
     random_frames = run.init_random_frames
@@ -77,6 +76,7 @@ def train(experiment: Experiment, *, resume: bool = False, config_yaml: str | No
         agent.load_state_dict(load_checkpoint(run.init_from)["agent"])
         random_frames = 0 if random_frames is None else random_frames
     random_frames = algo.init_random_frames if random_frames is None else random_frames
+    learning_starts = max(random_frames, algo.batch_size)
 
     progress, logger_state = Progress(next_eval=run.eval_every), None
     if resume and (run_dir / "checkpoint.pt").exists():
@@ -97,13 +97,14 @@ def train(experiment: Experiment, *, resume: bool = False, config_yaml: str | No
     )
     while progress.frames < run.total_frames:
         segment_frames = min(run.checkpoint_every, run.total_frames - progress.frames)
-        train_env.set_seed(run.seed + 7919 * progress.segments)
-        collector = Collector(
-            train_env,
+        segment_seed = run.seed + 7919 * progress.segments
+        collector = Collector(  # closes its env once it has collected total_frames
+            make_agent_env(experiment.env, experiment.randomization, agent, seed=segment_seed),
             agent.exploration_policy,
             frames_per_batch=run.frames_per_batch,
             total_frames=segment_frames,
             init_random_frames=max(0, random_frames - progress.frames),
+            auto_register_policy_transforms=True,  # TorchRL >= 0.16's default
         )
         batches = iter(collector)
         while True:
@@ -117,19 +118,17 @@ def train(experiment: Experiment, *, resume: bool = False, config_yaml: str | No
             progress.frames += batch.numel()
             bar.update(batch.numel())
 
-            if progress.frames >= random_frames and len(replay_buffer) >= algo.batch_size:
-                due = math.floor(progress.frames * run.utd_ratio) - progress.updates
-                for _ in range(due):
-                    with timers("sample"):
-                        sample = replay_buffer.sample()
-                    with timers("update"):
-                        update_metrics = agent.update(sample)
-                    progress.updates += 1
-                if due > 0 and logger is not None:
-                    for name, value in update_metrics.items():
-                        logger.log_scalar(f"train/{name}", float(value), step=progress.frames)
-            else:
-                progress.updates = math.floor(progress.frames * run.utd_ratio)
+            # utd_ratio updates per frame collected since learning started, caught up per batch.
+            due = math.floor((progress.frames - learning_starts) * run.utd_ratio) - progress.updates
+            for _ in range(max(0, due)):
+                with timers("sample"):
+                    sample = replay_buffer.sample()
+                with timers("update"):
+                    update_metrics = agent.update(sample)
+                progress.updates += 1
+            if due > 0 and logger is not None:
+                for name, value in update_metrics.items():
+                    logger.log_scalar(f"train/{name}", float(value), step=progress.frames)
 
             if progress.frames >= progress.next_eval and run.eval_episodes > 0:
                 with timers("eval"):
@@ -146,7 +145,7 @@ def train(experiment: Experiment, *, resume: bool = False, config_yaml: str | No
                 bar.set_postfix(
                     success=f"{result.success_rate:.2f}", ret=f"{result.mean_return:.2f}"
                 )
-        collector.shutdown(close_env=False)
+        collector.shutdown()
         progress.segments += 1
         with timers("checkpoint"):
             save_checkpoint(
@@ -160,7 +159,6 @@ def train(experiment: Experiment, *, resume: bool = False, config_yaml: str | No
     summary = {"frames": progress.frames, "updates": progress.updates, **last_eval}
     summary.update({f"time/{phase}_s": seconds for phase, seconds in timers.total.items()})
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
-    train_env.close()
     eval_env.close()
     return summary
 

@@ -1,7 +1,7 @@
 """The Hydra configuration: presets compose, bad input fails early and names the key."""
 
 import pytest
-from hydra.errors import ConfigCompositionException
+from hydra.errors import ConfigCompositionException, MissingConfigException
 
 from aac_rl.agents import ActorCriticConfig
 from aac_rl.hrl import AdInfoHRLConfig
@@ -51,7 +51,7 @@ def test_unknown_key_is_rejected_by_name():
 
 
 def test_unknown_preset_is_rejected_by_name():
-    with pytest.raises(ConfigCompositionException, match="sac"):
+    with pytest.raises(MissingConfigException, match="sac"):
         load_config("train", ["algo=sac"])
 
 
@@ -64,6 +64,8 @@ def test_unknown_preset_is_rejected_by_name():
         ("total_frames=0", "total_frames"),
         ("checkpoint_every=15", "checkpoint_every"),
         ("logger.backend=stdout", "logger.backend"),
+        ("seed=abc", "seed"),
+        ("eval_every=1.5", "eval_every"),
         ("algo.num_snapshots=0", "num_snapshots"),
     ],
 )
