@@ -4,6 +4,8 @@
     aac-rl plot-ft  [path=PNG]                                   paper Fig. 2 (F/T traces)
     aac-rl train    [overrides]                                  one training run (Hydra config)
     aac-rl evaluate checkpoint=RUN [overrides]                   test a trained policy
+    aac-rl suite    [experiment=PRESET] [jobs=N]                 a grid of runs (resumable)
+    aac-rl plot     suite_dir=DIR                                figures + results table
 
 Overrides use Hydra's ``key=value`` syntax against ``configs/``; ``aac-rl train --cfg`` prints
 the composed configuration without running anything.
@@ -14,13 +16,24 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
 from omegaconf import OmegaConf
 
+from aac_rl.experiments.commands import plot_command, suite_command
+
 
 def main(argv: Sequence[str] | None = None) -> int:
+    # torchrl 0.15 announces, at import time, deprecations of classes it defines itself; and
+    # dm_control.composer turns every DeprecationWarning to "always" when imported: silence the
+    # former after the latter, before torchrl is imported.
+    import dm_control.composer  # noqa: F401
+
+    warnings.filterwarnings("ignore", message="Creating .*WeightUpdater", category=DeprecationWarning)
+    from hydra.errors import HydraException
+
     parser = argparse.ArgumentParser(prog="aac-rl", description=__doc__.split("\n\n")[0])
     commands = parser.add_subparsers(dest="command", required=True)
     for name, handler in COMMANDS.items():
@@ -31,22 +44,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.handler(args.overrides, print_only=args.cfg)
-    except (ValueError, FileNotFoundError) as error:
+    except (ValueError, FileNotFoundError, HydraException) as error:
         print(f"aac-rl {args.command}: error: {error}", file=sys.stderr)
         return 2
 
 
 def train_command(overrides: Sequence[str], *, print_only: bool = False) -> int:
     """Train one agent: aac-rl train algo=aac env=single seed=0 ..."""
-    from aac_rl.train.config import Experiment, load_config
-    from aac_rl.train.trainer import experiment_yaml, train
+    from aac_rl.train.config import Experiment
+    from aac_rl.train.trainer import train
 
     cfg = _compose_train_config(overrides)
     if print_only:
         print(OmegaConf.to_yaml(cfg, resolve=True))
         return 0
     experiment = Experiment.from_config(cfg)  # validates every key before any work starts
-    summary = train(experiment, resume=cfg.resume is not None, config_yaml=experiment_yaml(cfg))
+    summary = train(experiment, resume=cfg.resume is not None)
     print(json.dumps(summary, indent=2))
     return 0
 
@@ -120,6 +133,8 @@ COMMANDS = {
     "plot-ft": plot_ft_command,
     "train": train_command,
     "evaluate": evaluate_command,
+    "suite": suite_command,
+    "plot": plot_command,
 }
 
 if __name__ == "__main__":

@@ -124,6 +124,16 @@ class Experiment:
         )
 
 
+    def to_config(self) -> DictConfig:
+        """The inverse of :meth:`from_config`: what a run folder's ``config.yaml`` holds."""
+        env = _plain(self.env)
+        env["randomization"] = _plain(self.randomization or RandomizationConfig())
+        return OmegaConf.create(
+            {**_plain(self.run), "env": env, "algo": _plain(self.algo),
+             "logger": _plain(self.logger), "resume": None}
+        )
+
+
 def algorithm_config_from_dict(data: Mapping[str, Any]) -> AlgorithmConfig:
     """Pick the algorithm family from the ``algo`` key and validate the rest through it."""
     name = data.get("algo")

@@ -55,14 +55,16 @@ class _Timers:
         yield
         self.total[phase] += time.perf_counter() - start
 
+    def as_metrics(self) -> dict[str, float]:
+        return {f"time/{phase}_s": seconds for phase, seconds in self.total.items()}
 
-def train(experiment: Experiment, *, resume: bool = False, config_yaml: str | None = None) -> dict:
+
+def train(experiment: Experiment, *, resume: bool = False) -> dict:
     """Run (or continue) one training run; returns the final evaluation metrics."""
     run, algo = experiment.run, experiment.algo
     run_dir = Path(run.output_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    if config_yaml is not None:
-        (run_dir / "config.yaml").write_text(config_yaml)
+    OmegaConf.save(experiment.to_config(), run_dir / "config.yaml")
     torch.manual_seed(run.seed)
 
     # Builders: env (for specs) -> agent -> the envs the agent's policy runs in, and the rest.
@@ -73,7 +75,13 @@ def train(experiment: Experiment, *, resume: bool = False, config_yaml: str | No
     replay_buffer = make_replay_buffer(run.buffer_size, algo.batch_size)
     random_frames = run.init_random_frames
     if run.init_from is not None:
-        agent.load_state_dict(load_checkpoint(run.init_from)["agent"])
+        try:
+            agent.load_state_dict(load_checkpoint(run.init_from)["agent"])
+        except (RuntimeError, KeyError) as error:
+            raise ValueError(
+                f"init_from={run.init_from}: its agent does not fit this run's algo config "
+                f"(use the algorithm and network sizes it was trained with): {error}"
+            ) from error
         random_frames = 0 if random_frames is None else random_frames
     random_frames = algo.init_random_frames if random_frames is None else random_frames
     learning_starts = max(random_frames, algo.batch_size)
@@ -140,7 +148,7 @@ def train(experiment: Experiment, *, resume: bool = False, config_yaml: str | No
                         max_steps=experiment.env.episode_steps,
                     )
                 last_eval = result.as_metrics()
-                _record(run_dir, logger, progress.frames, {**last_eval, **_rates(timers, progress)})
+                _record(run_dir, logger, progress.frames, {**last_eval, **timers.as_metrics()})
                 progress.next_eval += run.eval_every
                 bar.set_postfix(
                     success=f"{result.success_rate:.2f}", ret=f"{result.mean_return:.2f}"
@@ -157,14 +165,10 @@ def train(experiment: Experiment, *, resume: bool = False, config_yaml: str | No
             )
     bar.close()
     summary = {"frames": progress.frames, "updates": progress.updates, **last_eval}
-    summary.update({f"time/{phase}_s": seconds for phase, seconds in timers.total.items()})
+    summary.update(timers.as_metrics())
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
     eval_env.close()
     return summary
-
-
-def _rates(timers: _Timers, progress: Progress) -> dict[str, float]:
-    return {f"time/{phase}_s": seconds for phase, seconds in timers.total.items()}
 
 
 def _record(run_dir: Path, logger, frames: int, metrics: dict[str, float]) -> None:
@@ -182,6 +186,3 @@ def _truncate_metrics(path: Path, frames: int) -> None:
     kept = [line for line in path.read_text().splitlines() if json.loads(line)["frames"] <= frames]
     path.write_text("".join(line + "\n" for line in kept))
 
-
-def experiment_yaml(cfg) -> str:
-    return OmegaConf.to_yaml(cfg, resolve=True)
