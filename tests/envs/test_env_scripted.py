@@ -1,0 +1,31 @@
+"""The scripted baseline inserts on all nine paper settings (a few episodes each; the 95%
+measurement over 40 episodes per setting is ``benchmarks/scripted_success.py``)."""
+
+import pytest
+import torch
+from tensordict import TensorDict
+
+from aac_rl.envs import PAPER_SETTINGS, PegInHoleConfig, ScriptedInsertion, make_env
+
+
+@pytest.mark.parametrize("setting", sorted(PAPER_SETTINGS))
+@pytest.mark.parametrize("n_pegs", [1, 2, 3])
+def test_scripted_insertion_succeeds(n_pegs, setting):
+    config = PegInHoleConfig.from_setting(setting, n_pegs=n_pegs)
+    env = make_env(config, seed=n_pegs)
+    policy = ScriptedInsertion(config)
+    for _ in range(3):
+        td = env.rollout(config.episode_steps, policy=policy)
+        assert td["next", "success"][-1], (n_pegs, setting, td["next", "observation"][-1])
+        assert td["next", "max_force"].max() < config.force_limit_xy_n
+
+
+def test_scripted_policy_is_batched_and_bounded():
+    policy = ScriptedInsertion(PegInHoleConfig())
+    obs = torch.randn(4, 7, 12) * 50
+    action = policy(TensorDict({"observation": obs}, [4, 7]))["action"]
+    assert action.shape == (4, 7, 6) and action.abs().max() <= 1.0
+    # Free space, no load: straight down (z) with no lateral motion.
+    free = torch.zeros(12)
+    a = policy(TensorDict({"observation": free}, []))["action"]
+    assert a[2] < -0.5 and a[[0, 1, 3, 4, 5]].abs().max() < 1e-6
