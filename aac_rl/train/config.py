@@ -52,9 +52,8 @@ class RunConfig:
     save_replay_buffer: bool = True
     """Store the replay buffer with each checkpoint: needed for an exact resume."""
     init_from: str | None = None
-    """Checkpoint (file or run folder) whose agent is re-trained here (transfer learning)."""
-    init_random_frames: int | None = None
-    """Random-action frames at the start; ``None`` takes the algorithm's value (0 with init_from)."""
+    """Checkpoint (file or run folder) whose agent is re-trained here (transfer learning); such a
+    run starts learning at once, without the algorithm's random start frames."""
     output_dir: str = "runs/default"
     device: str = "cpu"
     progress: bool = True
@@ -72,10 +71,6 @@ class RunConfig:
             self.checkpoint_every,
             f"a positive multiple of frames_per_batch ({self.frames_per_batch})",
         )
-        if self.init_random_frames is not None:
-            _require(
-                self.init_random_frames >= 0, "init_random_frames", self.init_random_frames, ">= 0"
-            )
 
 
 @dataclass

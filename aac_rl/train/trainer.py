@@ -73,7 +73,7 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
     spec_env.close()
     eval_env = make_agent_env(experiment.env, experiment.randomization, agent, seed=run.seed)
     replay_buffer = make_replay_buffer(run.buffer_size, algo.batch_size)
-    random_frames = run.init_random_frames
+    random_frames = algo.init_random_frames
     if run.init_from is not None:
         try:
             agent.load_state_dict(load_checkpoint(run.init_from)["agent"])
@@ -82,8 +82,7 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
                 f"init_from={run.init_from}: its agent does not fit this run's algo config "
                 f"(use the algorithm and network sizes it was trained with): {error}"
             ) from error
-        random_frames = 0 if random_frames is None else random_frames
-    random_frames = algo.init_random_frames if random_frames is None else random_frames
+        random_frames = 0
     learning_starts = max(random_frames, algo.batch_size)
 
     progress, logger_state = Progress(next_eval=run.eval_every), None
