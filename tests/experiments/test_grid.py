@@ -1,0 +1,69 @@
+"""The grid: every run once, deterministic folders, sources before what is built on them."""
+
+from aac_rl.experiments.grid import expand
+from aac_rl.experiments.spec import SuiteSpec
+
+
+def spec(**changes):
+    data = {
+        "name": "demo",
+        "algorithms": {"td3": ["algo=td3"], "aac_k2": ["algo=aac", "algo.num_snapshots=2"]},
+        "tasks": ["single"],
+        "settings": ["f05_c1"],
+        "seeds": [0, 1],
+        "frames": 1000,
+        "transfer_frames": 500,
+        "overrides": ["env.episode_steps=25", "eval_episodes=2"],
+        "transfers": [
+            {"name": "s2t", "source": {"task": "single", "setting": "f05_c1"},
+             "target": {"task": "triple", "setting": "f05_c1"}},
+            {"name": "d2t", "source": {"task": "dual", "setting": "f05_c1"},
+             "target": {"task": "triple", "setting": "f05_c1"}},
+        ],
+    }
+    data.update(changes)
+    return SuiteSpec.from_dict(data)
+
+
+def test_counts_and_sharing():
+    jobs = expand(spec())
+    ids = [j.id for j in jobs]
+    assert len(ids) == len(set(ids))
+    kinds = [j.kind for j in jobs]
+    # 2 algorithms x 2 seeds: curves on single (shared with s2t's source) + d2t's dual sources;
+    # a test and a re-train per transfer; one scratch baseline shared by both (same target).
+    assert kinds.count("train") == 2 * 2 * 2
+    assert kinds.count("test") == kinds.count("retrain") == 2 * 2 * 2
+    assert kinds.count("scratch") == 2 * 2
+    assert "train/td3/single_f05_c1/seed1" in ids
+    assert "scratch/aac_k2/triple_f05_c1/seed0" in ids
+    assert "transfer/d2t/td3/retrain/seed1" in ids
+
+
+def test_every_source_precedes_its_dependents():
+    jobs = expand(spec())
+    position = {j.id: i for i, j in enumerate(jobs)}
+    dependents = [j for j in jobs if j.source is not None]
+    assert {j.kind for j in dependents} == {"test", "retrain"}
+    for job in dependents:
+        source = jobs[position[job.source]]
+        assert position[job.source] < position[job.id]
+        assert (source.kind, source.algorithm, source.seed) == ("train", job.algorithm, job.seed)
+        assert source.frames == 1000
+
+
+def test_overrides_of_a_run():
+    jobs = {j.id: j for j in expand(spec())}
+    curve = jobs["train/aac_k2/single_f05_c1/seed1"]
+    assert curve.overrides == ("algo=aac", "algo.num_snapshots=2", "env=single", "setting=f05_c1",
+                               "seed=1", "total_frames=1000", "env.episode_steps=25",
+                               "eval_episodes=2")
+    retrain = jobs["transfer/s2t/aac_k2/retrain/seed1"]
+    assert "env=triple" in retrain.overrides and "total_frames=500" in retrain.overrides
+    assert retrain.source == "train/aac_k2/single_f05_c1/seed1"
+    test = jobs["transfer/s2t/aac_k2/test/seed1"]
+    assert test.frames == 0 and test.overrides == ("env.episode_steps=25",)  # env keys only
+
+
+def test_expansion_is_deterministic():
+    assert expand(spec()) == expand(spec())

@@ -1,0 +1,75 @@
+"""Planning: every config composed and validated up front, each run's state read from disk."""
+
+import pytest
+from omegaconf import OmegaConf
+
+from aac_rl.experiments.plan import plan
+from aac_rl.experiments.spec import SuiteSpec
+
+
+def test_states_and_composed_configs(tmp_path, small_spec):
+    tickets = {t.id: t for t in plan(small_spec, tmp_path)}
+    assert {t.state for t in tickets.values()} == {"new"}
+    curve = OmegaConf.create(tickets["train/aac_k2/single_f05_c1/seed2"].config_yaml)
+    assert (curve.algo.algo, curve.algo.num_snapshots, curve.seed) == ("aac", 2, 2)
+    assert (curve.env.n_pegs, curve.env.friction, curve.total_frames) == (1, 0.5, 1000)
+    assert curve.output_dir == str(tmp_path / "train/aac_k2/single_f05_c1/seed2")
+    assert curve.progress is False
+    retrain = OmegaConf.create(tickets["transfer/to_dual/td3/retrain/seed1"].config_yaml)
+    assert retrain.init_from == str(tmp_path / "train/td3/single_f05_c1/seed1")
+    assert (retrain.env.n_pegs, retrain.total_frames) == (2, 500)
+    test_ticket = tickets["transfer/to_dual/td3/test/seed1"]
+    test = OmegaConf.create(test_ticket.config_yaml)
+    assert test.checkpoint == retrain.init_from and test.env.n_pegs == 2
+    assert test.episodes == curve.eval_episodes
+    assert test_ticket.work == test.episodes * test.env.episode_steps
+
+    done = tmp_path / "train/td3/single_f05_c1/seed0"
+    resumed = tmp_path / "scratch/td3/dual_f05_c1/seed0"
+    for folder, name in ((done, "summary.json"), (resumed, "checkpoint.pt")):
+        folder.mkdir(parents=True)
+        (folder / name).write_text("{}")
+    (tmp_path / "transfer/to_dual/td3/test/seed0").mkdir(parents=True)
+    (tmp_path / "transfer/to_dual/td3/test/seed0/evaluation.json").write_text("{}")
+    states = {t.id: t.state for t in plan(small_spec, tmp_path)}
+    assert states[str(done.relative_to(tmp_path))] == "done"
+    assert states[str(resumed.relative_to(tmp_path))] == "resume"
+    assert states["transfer/to_dual/td3/test/seed0"] == "done"
+    assert list(states.values()).count("new") == len(states) - 3
+
+
+def test_a_folder_of_another_experiment_is_an_error(tmp_path, small_spec):
+    ticket = plan(small_spec, tmp_path)[0]
+    saved = OmegaConf.create(ticket.config_yaml)
+    saved.algo.batch_size = 7
+    run = tmp_path / ticket.id
+    run.mkdir(parents=True)
+    OmegaConf.save(saved, run / "config.yaml")
+    with pytest.raises(ValueError, match=rf"run {ticket.id}: .*algo.batch_size: 7 -> 200"):
+        plan(small_spec, tmp_path)
+
+
+def test_the_same_experiment_elsewhere_is_not(tmp_path, small_spec):
+    """Folders may move: the saved output_dir / init_from are not part of the comparison."""
+    ticket = plan(small_spec, tmp_path / "old")[0]
+    run = tmp_path / "new" / ticket.id
+    run.mkdir(parents=True)
+    (run / "config.yaml").write_text(ticket.config_yaml)
+    (run / "summary.json").write_text("{}")
+    assert plan(small_spec, tmp_path / "new")[0].state == "done"
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"tasks": ["quadruple"]}, r"run train/td3/quadruple_f05_c1/seed0: .*env/quadruple"),
+        ({"overrides": ["algo.batch_size=0"]}, r"run train/td3/single_f05_c1/seed0: .*batch_size"),
+        ({"overrides": ["algo.colour=red"]}, r"run train/td3/single_f05_c1/seed0: .*colour"),
+    ],
+)
+def test_bad_run_config_fails_before_any_run_naming_it(tmp_path, small_spec, change, message):
+    data = {**small_spec.__dict__, "transfers": [], **change}
+    spec = SuiteSpec(**data)
+    with pytest.raises(ValueError, match=message):
+        plan(spec, tmp_path)
+    assert not any(tmp_path.iterdir())  # nothing was written

@@ -1,0 +1,48 @@
+"""`aac-rl plot` on a synthetic suite folder: figures, table, partial runs."""
+
+import matplotlib.image
+import pytest
+
+from aac_rl.experiments.report import ReportConfig, make_report
+
+
+def test_report_figures_and_table(synthetic_suite, tmp_path):
+    out = tmp_path / "report_out"
+    paths = make_report(ReportConfig.from_dict({
+        "suite_dir": str(synthetic_suite), "output_dir": str(out), "final_window": 1,
+        "bootstrap_resamples": 100,
+    }))
+    names = sorted(p.name for p in paths)
+    assert names == sorted([
+        "curves_single_mean_return.png", "curves_single_success_rate.png",
+        "transfer_to_dual_mean_return.png", "transfer_to_dual_success_rate.png", "results.md",
+    ])
+    image = matplotlib.image.imread(out / "curves_single_success_rate.png")
+    assert image.shape[1] > 2 * image.shape[0]  # two setting panels side by side
+    table = (out / "results.md").read_text()
+    # Learning curves: td3 averages seed 2's first three evaluations with the others'.
+    assert "### single, friction 0.5, clearance 1 mm" in table
+    assert "### single, friction 1, clearance 1 mm" in table
+    td3 = next(line for line in table.splitlines() if line.startswith("| td3 | 3 (2 finished)"))
+    assert "| 300 |" in td3
+    aac = next(line for line in table.splitlines() if line.startswith("| aac_k2 | 3 |"))
+    # final success = the last evaluation: seeds 0.5, 0.7, 0.9.
+    assert "| 0.70 ± 0.16 |" in aac
+    # Only seed 2 (final 0.9) reaches 80% success, at 0.9 * i / 10 >= 0.8 -> i = 9.
+    assert "| 900 ± 0 (1/3) |" in aac
+    # Transfers: td3 has all three modes, aac_k2 no test yet.
+    transfer = table.split("## Transfers")[1]
+    assert "| td3 tested | 3 | 0 |" in transfer and "n/a (test)" in transfer
+    assert "| td3 re-trained | 3 | 500 |" in transfer
+    assert "| aac_k2 from scratch | 3 | 500 |" in transfer
+    assert "aac_k2 tested" not in transfer
+
+
+def test_report_of_a_folder_that_is_not_a_suite(tmp_path):
+    with pytest.raises(FileNotFoundError, match="suite.json not found"):
+        make_report(ReportConfig.from_dict({"suite_dir": str(tmp_path)}))
+
+
+def test_report_config_rejects_unknown_keys():
+    with pytest.raises(ValueError, match=r"unknown key\(s\) \['colour'\]"):
+        ReportConfig.from_dict({"suite_dir": "x", "colour": "red"})

@@ -1,0 +1,72 @@
+"""A preset is validated as a whole, and every mistake names its field."""
+
+import pytest
+
+from aac_rl.experiments.spec import SuiteConfig, SuiteSpec
+
+
+def preset(**changes):
+    data = {
+        "name": "demo",
+        "algorithms": {"td3": ["algo=td3"], "aac_k2": ["algo=aac", "algo.num_snapshots=2"]},
+        "tasks": ["single"],
+        "settings": ["f05_c1", "f10_c1"],
+        "seeds": [0, 1],
+        "frames": 1000,
+        "transfers": [{"name": "to_dual", "source": {"task": "single", "setting": "f05_c1"},
+                       "target": {"task": "dual", "setting": "f05_c1"}}],
+    }
+    data.update(changes)
+    return data
+
+
+def test_valid_preset_keeps_its_order_and_defaults():
+    spec = SuiteSpec.from_dict(preset())
+    assert list(spec.algorithms) == ["td3", "aac_k2"]
+    assert [c.label for c in spec.curves] == ["single_f05_c1", "single_f10_c1"]
+    assert spec.transfers[0].figure == "to_dual"  # a transfer is its own figure by default
+    assert spec.transfer_frames == 50_000
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"colour": "red"}, r"unknown key\(s\) \['colour'\] in experiment"),
+        ({"frames": 0}, r"experiment.frames=0 is invalid"),
+        ({"seeds": [0, 0]}, r"experiment.seeds has duplicates"),
+        ({"seeds": [-1]}, r"experiment.seeds must be a non-empty list of ints >= 0"),
+        ({"algorithms": {}}, r"experiment.algorithms must be a non-empty mapping"),
+        ({"algorithms": {"a/b": ["algo=td3"]}}, r"experiment.algorithms key='a/b' is invalid"),
+        ({"algorithms": {"td3": ["algo"]}}, r"'algo' is not a key=value override"),
+        ({"algorithms": {"td3": ["algo=td3", "seed=3"]}}, r"sets 'seed', which the suite sets"),
+        ({"overrides": ["algo=ddpg"]}, r"experiment.overrides: 'algo=ddpg' sets 'algo'"),
+        ({"overrides": ["env.friction=2"]}, r"sets 'env.friction'"),
+        ({"settings": []}, r"learning curves need both"),
+        ({"tasks": [], "settings": [], "transfers": []}, r"the suite would run nothing"),
+        ({"transfers": [{"name": "x", "source": {"task": "single", "setting": "f05_c1"},
+                         "target": {"task": "single", "setting": "f05_c1"}}]},
+         r"experiment.transfers\[0\]: source and target are both single_f05_c1"),
+        ({"transfers": [{"name": "x", "source": {"task": "single"},
+                         "target": {"task": "dual", "setting": "f05_c1"}}]},
+         r"experiment.transfers\[0\].source is missing key\(s\) \['setting'\]"),
+    ],
+)
+def test_bad_preset_names_the_field(changes, message):
+    with pytest.raises(ValueError, match=message):
+        SuiteSpec.from_dict(preset(**changes))
+
+
+def test_duplicate_transfer_names_are_rejected():
+    transfer = preset()["transfers"][0]
+    with pytest.raises(ValueError, match="names must be unique"):
+        SuiteSpec.from_dict(preset(transfers=[transfer, transfer]))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [({"jobs": 0}, "jobs=0 is invalid"), ({"backend": "slurm"}, "backend='slurm' is invalid"),
+     ({"threads_per_job": 0}, "threads_per_job=0"), ({"output_dir": ""}, "output_dir")],
+)
+def test_bad_suite_config_names_the_field(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        SuiteConfig(**{"output_dir": "out", **kwargs})

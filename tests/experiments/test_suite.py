@@ -1,0 +1,144 @@
+"""`aac-rl suite` end to end: the smoke preset, skipping, resuming, failures, backends."""
+
+import dataclasses
+import importlib.util
+import json
+
+import pytest
+from omegaconf import OmegaConf
+
+from aac_rl.cli import main
+from aac_rl.experiments.backends import run_local
+from aac_rl.experiments.plan import plan
+from aac_rl.experiments.spec import SuiteSpec
+from aac_rl.experiments.worker import run_job
+from aac_rl.train.config import load_config
+
+
+def smoke_spec() -> SuiteSpec:
+    return SuiteSpec.from_dict(OmegaConf.to_container(load_config("suite").experiment))
+
+
+def test_smoke_suite_then_plot_then_nothing_to_redo(tmp_path, capsys):
+    """The acceptance check of the whole pipeline (about a minute on 2 cores)."""
+    suite = tmp_path / "smoke"
+    assert main(["suite", "experiment=smoke", f"output_dir={suite}", "jobs=2"]) == 0
+    lines = capsys.readouterr()
+    assert "16 runs: 0 finished, 0 to resume, 16 to start" in lines.out
+    assert "16 done" in lines.out
+    assert lines.out.count("] done ") == 16  # one line per finished run (the bar: stderr)
+    retrain = suite / "transfer/single_to_dual/td3/retrain/seed1"
+    summary = json.loads((retrain / "summary.json").read_text())
+    assert summary["frames"] == 200
+    assert OmegaConf.load(retrain / "config.yaml").env.n_pegs == 2
+    test = json.loads((suite / "transfer/single_to_dual/aac_k2/test/seed0/evaluation.json")
+                      .read_text())
+    assert (test["n_pegs"], test["eval/episodes"]) == (2, 2)
+
+    assert main(["plot", f"suite_dir={suite}"]) == 0
+    report = (suite / "report/results.md").read_text()
+    for row in ("| td3 | 2 |", "| aac_k2 | 2 |", "| td3 tested | 2 |", "| aac_k2 re-trained | 2 |",
+                "| aac_k2 from scratch | 2 |"):
+        assert row in report
+    assert len(list((suite / "report").glob("*.png"))) == 4
+
+    capsys.readouterr()
+    assert main(["suite", "experiment=smoke", f"output_dir={suite}"]) == 0
+    assert "16 runs: 16 finished, 0 to resume, 0 to start" in capsys.readouterr().out
+
+
+def test_interrupted_run_resumes_to_the_uninterrupted_result(tmp_path, monkeypatch):
+    import aac_rl.train.trainer as trainer
+
+    spec = smoke_spec()
+    whole = plan(spec, tmp_path / "whole")[0]
+    assert run_job(whole).status == "done"
+
+    cut = plan(spec, tmp_path / "cut")[0]
+    real_evaluate, calls = trainer.evaluate, []
+
+    def evaluate_then_die(*args, **kwargs):  # at 300 frames: its last checkpoint is at 200
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real_evaluate(*args, **kwargs)
+
+    monkeypatch.setattr(trainer, "evaluate", evaluate_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        run_job(cut)
+    monkeypatch.setattr(trainer, "evaluate", real_evaluate)
+    resumed = plan(spec, tmp_path / "cut")[0]
+    assert resumed.state == "resume"
+    assert run_job(resumed).status == "done"
+
+    def evaluations(ticket):
+        rows = [json.loads(line) for line in open(f"{ticket.path}/metrics.jsonl")]
+        return [{k: v for k, v in row.items() if not k.startswith("time/")} for row in rows]
+
+    assert evaluations(resumed) == evaluations(whole)
+    assert [row["frames"] for row in evaluations(whole)] == [100, 200, 300, 400]
+
+
+def test_a_failed_run_blocks_its_dependents_not_the_others(tmp_path):
+    spec = smoke_spec()
+    tickets = {t.id: t for t in plan(spec, tmp_path)}
+    source = tickets["train/td3/single_f05_c1/seed0"]
+    broken = dataclasses.replace(source, config_yaml=source.config_yaml.replace(
+        "batch_size: 32", "batch_size: 0"))
+    dependent = tickets["transfer/single_to_dual/td3/test/seed0"]
+    independent = tickets["transfer/single_to_dual/td3/test/seed1"]  # its source: not in the list
+    outcomes = []
+    run_local([broken, dependent, independent], jobs=1, on_outcome=outcomes.append)
+    status = {o.id: o for o in outcomes}
+    assert status[broken.id].status == "failed"
+    assert "batch_size must be an int >= 1" in status[broken.id].error
+    assert status[dependent.id].status == "blocked"
+    # Not blocked: it ran, and failed only because its source has no checkpoint on disk.
+    assert status[independent.id].status == "failed"
+    assert "no checkpoint" in status[independent.id].error
+
+
+@pytest.mark.skipif(importlib.util.find_spec("ray") is not None, reason="Ray is installed")
+def test_ray_backend_without_ray_says_how_to_get_it(tmp_path, capsys):
+    assert main(["suite", f"output_dir={tmp_path}", "backend=ray"]) == 2
+    assert "pip install 'ray[default]'" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())  # failed before any work
+
+
+def test_ray_backend_runs_sources_before_their_transfers(tmp_path, capsys):
+    """Runs only where Ray is installed (it is an optional dependency)."""
+    pytest.importorskip("ray")
+    suite = tmp_path / "ray"
+    assert main(["suite", f"output_dir={suite}", "backend=ray", "experiment.seeds=[0]"]) == 0
+    assert "8 done" in capsys.readouterr().out
+    assert (suite / "transfer/single_to_dual/td3/test/seed0/evaluation.json").is_file()
+
+
+def test_failures_are_logged_in_the_run_folder_and_fail_the_suite(tmp_path, monkeypatch, capsys):
+    import aac_rl.experiments.runner as runner
+    from aac_rl.experiments.spec import SuiteConfig
+    from aac_rl.experiments.worker import Outcome
+
+    def fake_backend(tickets, *, jobs, on_outcome):  # the first run fails, the rest finish
+        on_outcome(Outcome(tickets[0].id, "failed", error="Traceback...\nRuntimeError: boom"))
+        for ticket in tickets[1:]:
+            on_outcome(Outcome(ticket.id, "done", 1.0, {"eval/success_rate": 0.5}))
+
+    monkeypatch.setattr(runner, "run_local", fake_backend)
+    spec = smoke_spec()
+    result = runner.run_suite(spec, SuiteConfig(output_dir=str(tmp_path)), progress=False)
+    first = tmp_path / "train/td3/single_f05_c1/seed0"
+    assert [o.id for o in result.failed] == [str(first.relative_to(tmp_path))]
+    assert (first / "error.log").read_text().endswith("RuntimeError: boom")
+    out = capsys.readouterr().out
+    assert "(RuntimeError: boom)" in out and "15 done, 1 failed" in out
+    assert (tmp_path / "suite.json").is_file()
+    assert main(["suite", f"output_dir={tmp_path}", "dry_run=true"]) == 0
+    listing = capsys.readouterr().out  # the fake backend wrote no results: all still to run
+    assert "16 to start" in listing
+    assert "  new    train/td3/single_f05_c1/seed0  (400 steps)" in listing
+
+    monkeypatch.setattr(runner, "run_local", lambda tickets, *, jobs, on_outcome: [
+        on_outcome(Outcome(t.id, "done")) for t in tickets])
+    assert not runner.run_suite(spec, SuiteConfig(output_dir=str(tmp_path)), progress=False).failed
+    assert not (first / "error.log").exists()  # the retry's success clears it

@@ -1,0 +1,54 @@
+"""One row of the results table, on curves whose statistics are known by hand."""
+
+import numpy as np
+import pytest
+
+from aac_rl.experiments.results import Curves
+from aac_rl.experiments.tables import TableOptions, columns, markdown_table, table_row
+
+
+def curves():
+    success = np.array([[0.0, 0.5, 0.8, 1.0, 1.0], [0.0, 0.0, 0.4, 0.6, 0.8]])
+    returns = np.array([[-5.0, -3.0, -1.0, 1.0, 3.0], [-5.0, -4.0, -3.0, -2.0, -1.0]])
+    return Curves(frames=np.arange(100.0, 600.0, 100.0), seeds=(0, 1), finished=1,
+                  values={"eval/success_rate": success, "eval/mean_return": returns})
+
+
+def test_row_statistics():
+    options = TableOptions(final_window=2, bootstrap_resamples=200)
+    row = dict(zip(columns(options), table_row("td3", curves(), options)))
+    assert row["seeds"] == "2 (1 finished)"
+    assert row["frames"] == "500"
+    assert row["final success"] == "0.85 ± 0.15"      # seeds: mean(1, 1), mean(0.6, 0.8)
+    assert row["final return"] == "0.25 ± 1.75"       # seeds: mean(1, 3) = 2, mean(-2, -1)
+    assert row["frames to 80% success"] == "400 ± 100 (2/2)"  # first at 300 and at 500
+    assert row["return spread (last evals)"] == f"{np.std([1.0, 3.0, -2.0, -1.0]):.2f}"
+    # IQM of (1, 3, -2, -1): mean of the middle two, (-1 + 1) / 2.
+    assert row["IQM return [95% CI]"].startswith("0.00 [")
+
+
+def test_unreached_threshold_and_tests():
+    options = TableOptions(success_threshold=1.0, final_window=2, bootstrap_resamples=50)
+    c = curves()
+    row = dict(zip(columns(options), table_row("x", c, options)))
+    assert row["frames to 100% success"] == "400 ± 0 (1/2)"
+    options = TableOptions(success_threshold=0.99, bootstrap_resamples=50)
+    never = Curves(frames=c.frames, seeds=c.seeds, finished=2,
+                   values={k: np.minimum(v, 0.5) for k, v in c.values.items()})
+    assert "not reached (0/2)" in table_row("x", never, options)
+    assert "n/a (test)" in table_row("x", never, options, efficiency=False)
+
+
+def test_markdown_layout():
+    text = markdown_table(["a", "b"], [["1", "2"], ["3", "4"]])
+    assert text.splitlines() == ["| a | b |", "|---|---|", "| 1 | 2 |", "| 3 | 4 |"]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [({"success_threshold": 0.0}, "success_threshold=0.0"), ({"final_window": 0}, "final_window"),
+     ({"confidence": 1.0}, "confidence=1.0"), ({"bootstrap_resamples": 0}, "bootstrap_resamples")],
+)
+def test_bad_options(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        TableOptions(**kwargs)
