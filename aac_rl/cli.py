@@ -31,7 +31,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     # former after the latter, before torchrl is imported.
     import dm_control.composer  # noqa: F401
 
-    warnings.filterwarnings("ignore", message="Creating .*WeightUpdater", category=DeprecationWarning)
+    warnings.filterwarnings(
+        "ignore", message="Creating .*WeightUpdater", category=DeprecationWarning
+    )
     from hydra.errors import HydraException
 
     parser = argparse.ArgumentParser(prog="aac-rl", description=__doc__.split("\n\n")[0])
@@ -66,14 +68,15 @@ def train_command(overrides: Sequence[str], *, print_only: bool = False) -> int:
 
 def evaluate_command(overrides: Sequence[str], *, print_only: bool = False) -> int:
     """Test a trained policy: aac-rl evaluate checkpoint=RUN env=dual episodes=20 video=true"""
-    from aac_rl.train.evaluate_checkpoint import evaluate_checkpoint
     from aac_rl.train.config import load_config
+    from aac_rl.train.evaluate_checkpoint import evaluate_checkpoint
 
     cfg = load_config("evaluate", overrides)
     if print_only:
         print(OmegaConf.to_yaml(cfg, resolve=True))
         return 0
-    env_given = any(o.split("=")[0].lstrip("+~").split(".")[0] in ("env", "setting") for o in overrides)
+    groups = {o.split("=")[0].lstrip("+~").split(".")[0] for o in overrides}
+    env_given = bool(groups & {"env", "setting"})
     result = evaluate_checkpoint(cfg, use_run_env=not env_given)
     print(json.dumps(result, indent=2))
     return 0

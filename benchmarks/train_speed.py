@@ -95,7 +95,8 @@ def main() -> None:
     rates = {}
     with tempfile.TemporaryDirectory() as run_dir:
         for name in chosen:
-            rates[name] = stable_baselines3_td3(args) if name == "sb3" else ours(name, args, run_dir)
+            sb3 = name == "sb3"
+            rates[name] = stable_baselines3_td3(args) if sb3 else ours(name, args, run_dir)
             print(f"{name:>4}: {rates[name]:7.1f} frames/s  ({args.frames / rates[name]:.0f} s)")
     if "sb3" in rates:
         for name in ("td3", "aac"):

@@ -20,6 +20,13 @@ from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
 from aac_rl.objectives.aac import SnapshotReduction, SnapshotSource
+from aac_rl.validation import (
+    check_choice,
+    check_int,
+    check_layer_sizes,
+    check_range,
+    from_mapping,
+)
 
 Algo = Literal["ddpg", "td3", "aac"]
 LossFunction = Literal["l2", "l1", "smooth_l1"]
@@ -92,33 +99,25 @@ class ActorCriticConfig:
 
     def __post_init__(self) -> None:
         for name, choices in _CHOICES.items():
-            if getattr(self, name) not in choices:
-                raise ValueError(f"{name} must be one of {choices}, got {getattr(self, name)!r}")
+            check_choice(name, getattr(self, name), choices)
         if self.policy_delay is None:
             self.policy_delay = _DEFAULT_POLICY_DELAY[self.algo]
         for name, minimum in _MIN_INT.items():
-            value = getattr(self, name)
-            if not _is_int(value) or value < minimum:
-                raise ValueError(f"{name} must be an int >= {minimum}, got {value!r}")
+            check_int(name, getattr(self, name), minimum)
         self.hidden_sizes = tuple(self.hidden_sizes)
-        if not self.hidden_sizes or not all(_is_int(h) and h >= 1 for h in self.hidden_sizes):
-            raise ValueError(
-                f"hidden_sizes must be a non-empty sequence of ints >= 1, got {self.hidden_sizes!r}"
-            )
-        if not isinstance(self.deactivate_vmap, bool):
-            raise ValueError(f"deactivate_vmap must be a bool, got {self.deactivate_vmap!r}")
+        check_layer_sizes("hidden_sizes", self.hidden_sizes)
+        check_choice("deactivate_vmap", self.deactivate_vmap, (False, True))
         self.critic_inputs = tuple(self.critic_inputs)
         if not all(isinstance(key, str) and key for key in self.critic_inputs):
             raise ValueError(
-                "critic_inputs must be a sequence of non-empty key names, "
-                f"got {self.critic_inputs!r}"
+                f"critic_inputs={self.critic_inputs!r} is invalid; allowed: non-empty key names"
             )
-        _check_range("actor_lr", self.actor_lr, 0.0, float("inf"), low_open=True)
-        _check_range("critic_lr", self.critic_lr, 0.0, float("inf"), low_open=True)
-        _check_range("gamma", self.gamma, 0.0, 1.0)
-        _check_range("tau", self.tau, 0.0, 1.0, low_open=True)
+        check_range("actor_lr", self.actor_lr, 0.0, low_open=True)
+        check_range("critic_lr", self.critic_lr, 0.0, low_open=True)
+        check_range("gamma", self.gamma, 0.0, 1.0)
+        check_range("tau", self.tau, 0.0, 1.0, low_open=True)
         for name in ("exploration_noise", "policy_noise", "noise_clip"):
-            _check_range(name, getattr(self, name), 0.0, float("inf"))
+            check_range(name, getattr(self, name), 0.0)
 
     @classmethod
     def aac_authors_code(cls, **overrides: Any) -> ActorCriticConfig:
@@ -136,28 +135,9 @@ class ActorCriticConfig:
     @classmethod
     def from_dict(cls, mapping: Mapping[str, Any]) -> ActorCriticConfig:
         """Build from a plain mapping (e.g. the Hydra ``algo`` group); unknown keys are an error."""
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(mapping) - known)
-        if unknown:
-            raise ValueError(
-                f"unknown ActorCriticConfig keys {unknown}; allowed keys: {sorted(known)}"
-            )
-        return cls(**dict(mapping))
+        return from_mapping(cls, mapping)
 
     def to_dict(self) -> dict[str, Any]:
         """The fields as a plain dict (round-trips through :meth:`from_dict`)."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
-
-def _is_int(value: Any) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
-
-
-def _check_range(
-    name: str, value: Any, low: float, high: float, *, low_open: bool = False
-) -> None:
-    is_number = isinstance(value, (int, float)) and not isinstance(value, bool)
-    above = is_number and (value > low if low_open else value >= low)
-    if not (above and value <= high):
-        bracket = "(" if low_open else "["
-        raise ValueError(f"{name} must be a number in {bracket}{low}, {high}], got {value!r}")

@@ -14,7 +14,9 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from types import MappingProxyType
-from typing import Any, Literal, NamedTuple, TypeVar
+from typing import Any, Literal, NamedTuple
+
+from aac_rl.validation import check_range, from_mapping
 
 ActionMode = Literal["delta_pose", "residual_force"]
 ACTION_MODES: tuple[str, ...] = ("delta_pose", "residual_force")
@@ -41,34 +43,6 @@ PAPER_SETTINGS: Mapping[str, PaperSetting] = MappingProxyType(
 """The paper's settings by name: ``f05_c1`` (friction 0.5, clearance 1 mm, the training
 setting of the transfer experiments), ``f05_c05`` (friction 0.5, clearance 0.5 mm) and
 ``f10_c1`` (friction 1.0, clearance 1 mm)."""
-
-
-def _check(name: str, value: float, low: float, high: float, *, low_open: bool = False,
-           high_open: bool = False, hint: str = "") -> None:
-    """Raise ``ValueError`` naming ``name`` and its interval unless ``value`` lies in it
-    (always finite: an infinite friction or bound would poison the simulation)."""
-    ok = math.isfinite(value)
-    ok = ok and (value > low if low_open else value >= low)
-    ok = ok and (value < high if high_open else value <= high)
-    if not ok:
-        interval = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
-        raise ValueError(f"{name}={value!r} is outside its allowed range {interval}{hint}")
-
-
-T = TypeVar("T")
-
-
-def _from_dict(cls: type[T], mapping: Mapping[str, Any]) -> T:
-    """Build ``cls`` from a mapping, rejecting keys that are not fields (typos in configs)."""
-    names = [f.name for f in dataclasses.fields(cls)]  # type: ignore[arg-type]
-    unknown = sorted(set(mapping) - set(names))
-    if unknown:
-        raise ValueError(
-            f"unknown {cls.__name__} key(s) {unknown}; valid keys are {sorted(names)}"
-        )
-    # Hydra / YAML deliver sequences as lists: the dataclasses hold tuples (hashable, frozen).
-    kwargs = {k: tuple(v) if isinstance(v, list) else v for k, v in mapping.items()}
-    return cls(**kwargs)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -202,20 +176,20 @@ class PegInHoleConfig:
         for name in ("n_sectors", "n_substeps", "episode_steps", "ft_filter_window"):
             if not isinstance(getattr(self, name), int):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be an integer")
-        _check("hole_diameter_mm", self.hole_diameter_mm, 1.0, 200.0)
-        _check("clearance_mm", self.clearance_mm, 0.0, self.hole_diameter_mm, low_open=True,
+        check_range("hole_diameter_mm", self.hole_diameter_mm, 1.0, 200.0)
+        check_range("clearance_mm", self.clearance_mm, 0.0, self.hole_diameter_mm, low_open=True,
                high_open=True, hint=" (0 < clearance < hole_diameter_mm)")
         if self.clearance_mm < 0.5:
-            _check("timestep_s", self.timestep_s, 0.0, 0.001, low_open=True,
+            check_range("timestep_s", self.timestep_s, 0.0, 0.001, low_open=True,
                    hint=f" for clearance_mm={self.clearance_mm} < 0.5 (a coarser step tunnels)")
-        _check("hole_depth_mm", self.hole_depth_mm, 1.0, 500.0)
-        _check("goal_depth_mm", self.goal_depth_mm, 0.0, self.hole_depth_mm, low_open=True,
+        check_range("hole_depth_mm", self.hole_depth_mm, 1.0, 500.0)
+        check_range("goal_depth_mm", self.goal_depth_mm, 0.0, self.hole_depth_mm, low_open=True,
                high_open=True, hint=" (0 < goal_depth_mm < hole_depth_mm)")
-        _check("peg_length_mm", self.peg_length_mm, self.goal_depth_mm, 1000.0, low_open=True,
+        check_range("peg_length_mm", self.peg_length_mm, self.goal_depth_mm, 1000.0, low_open=True,
                hint=" (must exceed goal_depth_mm)")
-        _check("peg_mass_kg", self.peg_mass_kg, 0.0, 100.0, low_open=True)
-        _check("chamfer_mm", self.chamfer_mm, 0.0, self.hole_diameter_mm / 2)
-        _check("chamfer_angle_deg", self.chamfer_angle_deg, 0.0, 90.0, low_open=True,
+        check_range("peg_mass_kg", self.peg_mass_kg, 0.0, 100.0, low_open=True)
+        check_range("chamfer_mm", self.chamfer_mm, 0.0, self.hole_diameter_mm / 2)
+        check_range("chamfer_angle_deg", self.chamfer_angle_deg, 0.0, 90.0, low_open=True,
                high_open=True)
         chamfer_depth = self.chamfer_mm * math.tan(math.radians(self.chamfer_angle_deg))
         if chamfer_depth >= self.hole_depth_mm:
@@ -224,47 +198,47 @@ class PegInHoleConfig:
                 f"{chamfer_depth:.1f} mm deep; it must be shallower than hole_depth_mm="
                 f"{self.hole_depth_mm}"
             )
-        _check("wall_mm", self.wall_mm, 0.0, 500.0, low_open=True)
-        _check("n_sectors", self.n_sectors, 8, 64)
+        check_range("wall_mm", self.wall_mm, 0.0, 500.0, low_open=True)
+        check_range("n_sectors", self.n_sectors, 8, 64)
         outer_diameter = self.hole_diameter_mm + 2 * (self.chamfer_mm + self.wall_mm)
         if self.n_pegs > 1:
-            _check("peg_spacing_mm", self.peg_spacing_mm, outer_diameter, inf,
+            check_range("peg_spacing_mm", self.peg_spacing_mm, outer_diameter, inf,
                    hint=" (holes may not overlap: at least hole_diameter_mm + "
                         "2 * (chamfer_mm + wall_mm))")
-        _check("hole_noise_mm", self.hole_noise_mm, 0.0, self.hole_diameter_mm / 2,
+        check_range("hole_noise_mm", self.hole_noise_mm, 0.0, self.hole_diameter_mm / 2,
                high_open=True)
-        _check("start_height_mm", self.start_height_mm, 0.0, self.workspace_up_mm)
-        _check("init_rot_noise_deg", self.init_rot_noise_deg, 0.0, self.workspace_rot_deg)
-        _check("friction", self.friction, 0.0, inf)
-        _check("timestep_s", self.timestep_s, 0.0, 0.01, low_open=True)
-        _check("n_substeps", self.n_substeps, 1, 1000)
-        _check("episode_steps", self.episode_steps, 1, 1_000_000)
-        _check("stiffness_n_per_m", self.stiffness_n_per_m, 0.0, 1e6, low_open=True)
-        _check("rot_stiffness_nm_per_rad", self.rot_stiffness_nm_per_rad, 0.0, 1e5,
+        check_range("start_height_mm", self.start_height_mm, 0.0, self.workspace_up_mm)
+        check_range("init_rot_noise_deg", self.init_rot_noise_deg, 0.0, self.workspace_rot_deg)
+        check_range("friction", self.friction, 0.0, inf)
+        check_range("timestep_s", self.timestep_s, 0.0, 0.01, low_open=True)
+        check_range("n_substeps", self.n_substeps, 1, 1000)
+        check_range("episode_steps", self.episode_steps, 1, 1_000_000)
+        check_range("stiffness_n_per_m", self.stiffness_n_per_m, 0.0, 1e6, low_open=True)
+        check_range("rot_stiffness_nm_per_rad", self.rot_stiffness_nm_per_rad, 0.0, 1e5,
                low_open=True)
-        _check("workspace_xy_mm", self.workspace_xy_mm, self.hole_noise_mm, 500.0)
-        _check("workspace_up_mm", self.workspace_up_mm, 0.0, 500.0, low_open=True)
-        _check("workspace_rot_deg", self.workspace_rot_deg, 0.0, 45.0, low_open=True)
+        check_range("workspace_xy_mm", self.workspace_xy_mm, self.hole_noise_mm, 500.0)
+        check_range("workspace_up_mm", self.workspace_up_mm, 0.0, 500.0, low_open=True)
+        check_range("workspace_rot_deg", self.workspace_rot_deg, 0.0, 45.0, low_open=True)
         for name in ("force_limit_xy_n", "force_limit_z_n", "torque_limit_nm"):
-            _check(name, getattr(self, name), 0.0, inf, low_open=True)
+            check_range(name, getattr(self, name), 0.0, inf, low_open=True)
         for name in ("step_reward", "success_reward", "unsafe_reward"):
-            _check(name, getattr(self, name), -1e6, 1e6)
-        _check("ft_noise_n", self.ft_noise_n, 0.0, 1e3)
-        _check("ft_noise_torque_arm_m", self.ft_noise_torque_arm_m, 0.0, 10.0)
+            check_range(name, getattr(self, name), -1e6, 1e6)
+        check_range("ft_noise_n", self.ft_noise_n, 0.0, 1e3)
+        check_range("ft_noise_torque_arm_m", self.ft_noise_torque_arm_m, 0.0, 10.0)
         for name in ("ft_force_bias_n", "ft_torque_bias_nm"):
             bias = getattr(self, name)
             if len(bias) != 3:
                 raise ValueError(f"{name}={bias!r} must have 3 components (x, y, z)")
             for i, b in enumerate(bias):
-                _check(f"{name}[{i}]", float(b), -1e3, 1e3)
-        _check("ft_filter_window", self.ft_filter_window, 1, 1000)
-        _check("action_pos_scale_mm", self.action_pos_scale_mm, 0.0, 50.0, low_open=True)
-        _check("action_rot_scale_deg", self.action_rot_scale_deg, 0.0, 10.0, low_open=True)
-        _check("force_target_n", self.force_target_n, 0.0, self.force_limit_z_n, high_open=True,
+                check_range(f"{name}[{i}]", float(b), -1e3, 1e3)
+        check_range("ft_filter_window", self.ft_filter_window, 1, 1000)
+        check_range("action_pos_scale_mm", self.action_pos_scale_mm, 0.0, 50.0, low_open=True)
+        check_range("action_rot_scale_deg", self.action_rot_scale_deg, 0.0, 10.0, low_open=True)
+        check_range("force_target_n", self.force_target_n, 0.0, self.force_limit_z_n, high_open=True,
                hint=" (0 <= force_target_n < force_limit_z_n)")
         for name in ("force_gain_mm_per_n", "comply_xy_mm_per_n", "comply_rot_deg_per_nm"):
-            _check(name, getattr(self, name), 0.0, 100.0)
-        _check("center_gain", self.center_gain, 0.0, 1.0)
+            check_range(name, getattr(self, name), 0.0, 100.0)
+        check_range("center_gain", self.center_gain, 0.0, 1.0)
 
     @property
     def control_timestep_s(self) -> float:
@@ -278,7 +252,7 @@ class PegInHoleConfig:
     @classmethod
     def from_dict(cls, mapping: Mapping[str, Any]) -> PegInHoleConfig:
         """Build from a (Hydra / YAML) mapping; unknown keys raise ``ValueError``."""
-        return _from_dict(cls, mapping)
+        return from_mapping(cls, mapping)
 
     @classmethod
     def from_setting(cls, name: str, **overrides: Any) -> PegInHoleConfig:
@@ -295,13 +269,13 @@ def _check_value_or_range(name: str, value: ValueOrRange, low: float, high: floa
     if value is None:
         return
     if isinstance(value, (int, float)):
-        _check(name, float(value), low, high)
+        check_range(name, float(value), low, high)
         return
     if len(value) != 2:
         raise ValueError(f"{name}={value!r} must be a number, a (low, high) pair or None")
     lo, hi = (float(v) for v in value)
-    _check(f"{name}[0]", lo, low, high)
-    _check(f"{name}[1]", hi, low, high)
+    check_range(f"{name}[0]", lo, low, high)
+    check_range(f"{name}[1]", hi, low, high)
     if lo > hi:
         raise ValueError(f"{name}={value!r}: low must not exceed high")
 
@@ -335,13 +309,13 @@ class RandomizationConfig:
     @classmethod
     def from_dict(cls, mapping: Mapping[str, Any]) -> RandomizationConfig:
         """Build from a (Hydra / YAML) mapping; unknown keys raise ``ValueError``."""
-        return _from_dict(cls, mapping)
+        return from_mapping(cls, mapping)
 
     def check_against(self, config: PegInHoleConfig) -> None:
         """Raise ``ValueError`` if a value or range leaves what ``config`` can simulate."""
         if self.clearance_mm is not None:
             c_low, c_high = _low(self.clearance_mm), _high(self.clearance_mm)
-            _check("randomization.clearance_mm", c_high, 0.0, config.hole_diameter_mm,
+            check_range("randomization.clearance_mm", c_high, 0.0, config.hole_diameter_mm,
                    high_open=True, hint=" (below the hole diameter)")
             if c_low < 0.5 and config.timestep_s > 0.001:
                 raise ValueError(
@@ -349,7 +323,7 @@ class RandomizationConfig:
                     f"which needs timestep_s <= 0.001 (got {config.timestep_s})"
                 )
         if self.hole_noise_mm is not None:
-            _check("randomization.hole_noise_mm", _high(self.hole_noise_mm), 0.0,
+            check_range("randomization.hole_noise_mm", _high(self.hole_noise_mm), 0.0,
                    config.workspace_xy_mm, hint=" (within workspace_xy_mm)")
 
 

@@ -22,11 +22,10 @@ from aac_rl.experiments.grid import Job, expand
 from aac_rl.experiments.spec import SuiteSpec, override_key
 from aac_rl.train.checkpoint import CHECKPOINT_NAME
 from aac_rl.train.config import Experiment, load_config
-from aac_rl.train.trainer import EVAL_SEED_OFFSET
+from aac_rl.train.trainer import EVAL_SEED_OFFSET, SUMMARY_NAME
 
 RunState = Literal["new", "resume", "done"]
-SUMMARY_NAME = "summary.json"
-"""What the trainer writes once a run has finished."""
+
 EVALUATION_NAME = "evaluation.json"
 """What a test job writes (the metrics of ``aac-rl evaluate``)."""
 _RUN_SPECIFIC_KEYS = ("output_dir", "init_from", "resume", "progress")

@@ -12,6 +12,14 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
+from aac_rl.validation import (
+    check_choice,
+    check_int,
+    check_layer_sizes,
+    check_range,
+    from_mapping,
+)
+
 Objective = Literal["paper", "authors_code"]
 OBJECTIVES: tuple[str, ...] = get_args(Objective)
 _HIDDEN_SIZES_FIELDS: tuple[str, ...] = ("hidden_sizes", "option_hidden_sizes")
@@ -99,67 +107,27 @@ class AdInfoHRLConfig:
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first field outside its allowed range."""
-        if self.algo != "adinfohrl":
-            raise ValueError(f"algo must be 'adinfohrl', got {self.algo!r}")
-        if self.objective not in OBJECTIVES:
-            raise ValueError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
-        _check_int("num_options", self.num_options, minimum=2)
+        check_choice("algo", self.algo, ("adinfohrl",))
+        check_choice("objective", self.objective, OBJECTIVES)
+        check_int("num_options", self.num_options, minimum=2)
         for name in _POSITIVE_INT_FIELDS:
-            _check_int(name, getattr(self, name), minimum=1)
-        _check_int("init_random_frames", self.init_random_frames, minimum=0)
+            check_int(name, getattr(self, name), minimum=1)
+        check_int("init_random_frames", self.init_random_frames, minimum=0)
         for name in _HIDDEN_SIZES_FIELDS:
-            sizes = getattr(self, name)
-            if (
-                not isinstance(sizes, tuple)
-                or not sizes
-                or any(not _is_int(s) or s < 1 for s in sizes)
-            ):
-                raise ValueError(f"{name} must be a non-empty sequence of ints >= 1, got {sizes}")
+            check_layer_sizes(name, getattr(self, name))
         for name in ("actor_lr", "critic_lr", "option_lr"):
-            _check_float(name, getattr(self, name), low=0.0, high=None, low_open=True)
-        _check_float("gamma", self.gamma, low=0.0, high=1.0)
-        _check_float("tau", self.tau, low=0.0, high=1.0, low_open=True)
+            check_range(name, getattr(self, name), 0.0, low_open=True)
+        check_range("gamma", self.gamma, 0.0, 1.0)
+        check_range("tau", self.tau, 0.0, 1.0, low_open=True)
         for name in _NON_NEGATIVE_FLOAT_FIELDS:
-            _check_float(name, getattr(self, name), low=0.0, high=None)
+            check_range(name, getattr(self, name), 0.0)
 
     @classmethod
     def from_dict(cls, mapping: Mapping[str, Any]) -> AdInfoHRLConfig:
         """Build from a plain mapping (e.g. a Hydra config); unknown keys are an error."""
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(mapping) - known)
-        if unknown:
-            raise ValueError(
-                f"unknown AdInfoHRLConfig keys {unknown}; allowed keys: {sorted(known)}"
-            )
-        return cls(**dict(mapping))
+        return from_mapping(cls, mapping)
 
     def to_dict(self) -> dict[str, Any]:
         """The init fields as a plain dict (round-trips through ``from_dict``)."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
-
-def _is_int(value: Any) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
-
-
-def _check_int(name: str, value: Any, *, minimum: int) -> None:
-    if not _is_int(value) or value < minimum:
-        raise ValueError(f"{name} must be an int >= {minimum}, got {value!r}")
-
-
-def _check_float(
-    name: str,
-    value: Any,
-    *,
-    low: float,
-    high: float | None,
-    low_open: bool = False,
-) -> None:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-    if ok:
-        ok = value > low if low_open else value >= low
-        ok = ok and (high is None or value <= high)
-    if not ok:
-        bracket = "(" if low_open else "["
-        upper = f"{high}]" if high is not None else "inf)"
-        raise ValueError(f"{name} must be a number in {bracket}{low}, {upper}, got {value!r}")

@@ -42,6 +42,7 @@ from aac_rl.hrl.option_actor import (
     stacked_call,
 )
 from aac_rl.hrl.option_network import OptionNetwork
+from aac_rl.validation import check_choice
 
 _EPS = 1e-8  # inside the logs of the entropies and the KL, as in the official code
 
@@ -148,8 +149,7 @@ class AdInfoHRLLoss(LossModule):
                 f"option_network has {option_network.num_options} options but "
                 f"{num_options} heads were given"
             )
-        if objective not in OBJECTIVES:
-            raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
+        check_choice("objective", objective, OBJECTIVES)
         if not isinstance(action_spec, Bounded):
             raise ValueError(f"action_spec must be Bounded, got {type(action_spec).__name__}")
         for name, value in (

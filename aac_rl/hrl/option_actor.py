@@ -29,6 +29,8 @@ from torchrl.data import Categorical, Unbounded
 from torchrl.envs import TensorDictPrimer
 from torchrl.envs.utils import ExplorationType, exploration_type
 
+from aac_rl.validation import check_int
+
 OPTION_KEY = "option"
 """Index of the acting option, int64 of shape ``[*batch]``."""
 OPTION_LOGITS_KEY = "option_logits"
@@ -145,8 +147,7 @@ class OptionActor(TensorDictModuleBase):
         action_key: str = "action",
     ) -> None:
         super().__init__()
-        if hold_steps < 1:
-            raise ValueError(f"hold_steps must be an int >= 1, got {hold_steps}")
+        check_int("hold_steps", hold_steps, 1)
         if head_params.batch_size != target_head_params.batch_size:
             raise ValueError("head_params and target_head_params must stack the same O heads")
         # Templates are kept out of the module tree: their own weights are placeholders.
@@ -244,8 +245,7 @@ def option_primer(num_options: int) -> TensorDictPrimer:
     on every step the primer copies the values the actor wrote at the root into ``"next"``, so
     they reach the following step.
     """
-    if num_options < 1:
-        raise ValueError(f"num_options must be an int >= 1, got {num_options}")
+    check_int("num_options", num_options, 1)
     return TensorDictPrimer(
         {
             OPTION_KEY: Categorical(num_options, shape=(), dtype=torch.int64),

@@ -14,6 +14,8 @@ import torch
 from torch import Tensor, nn
 from torchrl.modules import MLP
 
+from aac_rl.validation import check_int
+
 
 class OptionNetwork(nn.Module):
     """Encoder ``[s, a] -> O logits`` through ``hidden_sizes``; decoder back, mirrored."""
@@ -26,8 +28,7 @@ class OptionNetwork(nn.Module):
         hidden_sizes: Sequence[int] = (400, 300),
     ) -> None:
         super().__init__()
-        if num_options < 1:
-            raise ValueError(f"num_options must be an int >= 1, got {num_options}")
+        check_int("num_options", num_options, 1)
         input_dim = observation_dim + action_dim
         self.num_options = num_options
         self.encoder = MLP(

@@ -75,7 +75,9 @@ def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
     return torch.load(checkpoint_path(path), weights_only=False)
 
 
-def restore_replay_buffer(run_dir: Path, state: dict[str, Any], replay_buffer: ReplayBuffer) -> bool:
+def restore_replay_buffer(
+    run_dir: Path, state: dict[str, Any], replay_buffer: ReplayBuffer
+) -> bool:
     """Load the buffer saved with ``state``; False when the checkpoint has none."""
     if state.get("buffer_dir") is None:
         return False
@@ -91,7 +93,11 @@ def restore_rng(state: dict[str, Any]) -> None:
 
 
 def _rng_state() -> dict[str, Any]:
-    return {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()}
+    return {
+        "torch": torch.get_rng_state(),
+        "numpy": np.random.get_state(),
+        "python": random.getstate(),
+    }
 
 
 def _replace_dir(target: Path, write) -> None:

@@ -25,6 +25,7 @@ from omegaconf import DictConfig, OmegaConf
 from aac_rl.agents import ActorCriticConfig
 from aac_rl.envs import PAPER_SETTINGS, PegInHoleConfig, RandomizationConfig
 from aac_rl.hrl import AdInfoHRLConfig
+from aac_rl.validation import check_choice, check_int, check_range, from_mapping
 
 AlgorithmConfig = ActorCriticConfig | AdInfoHRLConfig
 
@@ -59,18 +60,23 @@ class RunConfig:
     progress: bool = True
 
     def __post_init__(self) -> None:
-        _require(self.total_frames >= 1, "total_frames", self.total_frames, ">= 1")
-        _require(self.frames_per_batch >= 1, "frames_per_batch", self.frames_per_batch, ">= 1")
-        _require(self.utd_ratio > 0, "utd_ratio", self.utd_ratio, "> 0")
-        _require(self.buffer_size >= 1, "buffer_size", self.buffer_size, ">= 1")
-        _require(self.eval_every >= 1, "eval_every", self.eval_every, ">= 1")
-        _require(self.eval_episodes >= 0, "eval_episodes", self.eval_episodes, ">= 0")
-        _require(
-            self.checkpoint_every >= 1 and self.checkpoint_every % self.frames_per_batch == 0,
-            "checkpoint_every",
-            self.checkpoint_every,
-            f"a positive multiple of frames_per_batch ({self.frames_per_batch})",
-        )
+        check_int("seed", self.seed, 0)
+        for name in ("total_frames", "frames_per_batch", "buffer_size", "eval_every"):
+            check_int(name, getattr(self, name), 1)
+        check_int("eval_episodes", self.eval_episodes, 0)
+        check_range("utd_ratio", self.utd_ratio, 0.0, low_open=True)
+        check_int("checkpoint_every", self.checkpoint_every, 1)
+        if self.checkpoint_every % self.frames_per_batch:
+            raise ValueError(
+                f"checkpoint_every={self.checkpoint_every} is invalid; allowed: a multiple of "
+                f"frames_per_batch ({self.frames_per_batch})"
+            )
+        for name in ("save_replay_buffer", "progress"):
+            check_choice(name, getattr(self, name), (False, True))
+        for name in ("output_dir", "device", "init_from"):
+            value = getattr(self, name)
+            if not (isinstance(value, str) and value or value is None and name == "init_from"):
+                raise ValueError(f"{name}={value!r} is invalid; allowed: a non-empty string")
 
 
 @dataclass
@@ -82,13 +88,8 @@ class LoggerConfig:
     """wandb mode; offline by default so a run never waits for a login or a network."""
 
     def __post_init__(self) -> None:
-        _require(self.backend in LOGGER_BACKENDS, "logger.backend", self.backend, LOGGER_BACKENDS)
-        _require(
-            self.mode in ("offline", "online", "disabled"),
-            "logger.mode",
-            self.mode,
-            ("offline", "online", "disabled"),
-        )
+        check_choice("logger.backend", self.backend, LOGGER_BACKENDS)
+        check_choice("logger.mode", self.mode, ("offline", "online", "disabled"))
 
 
 @dataclass
@@ -111,11 +112,11 @@ class Experiment:
         logger = data.pop("logger")
         data.pop("resume", None)
         return cls(
-            run=_build(RunConfig, data, "the top-level config"),
+            run=from_mapping(RunConfig, data),
             env=PegInHoleConfig.from_dict(env),
             randomization=RandomizationConfig.from_dict(randomization) if randomization else None,
             algo=algorithm_config_from_dict(algo),
-            logger=_build(LoggerConfig, logger, "logger"),
+            logger=from_mapping(LoggerConfig, logger),
         )
 
 
@@ -171,25 +172,6 @@ def load_config(config_name: str, overrides: Sequence[str] = ()) -> DictConfig:
         return compose(config_name=config_name, overrides=list(overrides))
 
 
-_SCALAR_TYPES = {"int": (int,), "float": (int, float), "str": (str,), "bool": (bool,), "None": ()}
-
-
-def _build(cls: type, data: Mapping[str, Any], where: str) -> Any:
-    """``cls(**data)`` after checking that every key is a field and every value has its type."""
-    fields = {f.name: f for f in dataclasses.fields(cls)}
-    unknown = sorted(set(data) - set(fields))
-    if unknown:
-        raise ValueError(f"unknown key(s) {unknown} in {where}; valid keys: {sorted(fields)}")
-    for name, value in data.items():
-        alternatives = [t.strip() for t in str(fields[name].type).split("|")]
-        if value is None and "None" in alternatives:
-            continue
-        allowed = tuple(t for a in alternatives for t in _SCALAR_TYPES[a])
-        if isinstance(value, bool) and bool not in allowed or not isinstance(value, allowed):
-            raise ValueError(f"{name}={value!r} is invalid; allowed: {' | '.join(alternatives)}")
-    return cls(**data)
-
-
 def _plain(config: Any) -> dict[str, Any]:
     """A dataclass as plain YAML-able values (tuples become lists)."""
     return OmegaConf.to_container(OmegaConf.create(_tuples_to_lists(dataclasses.asdict(config))))
@@ -207,8 +189,3 @@ def _as_dict(cfg: DictConfig | Mapping[str, Any]) -> dict[str, Any]:
     if isinstance(cfg, DictConfig):
         return OmegaConf.to_container(cfg, resolve=True)
     return {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in cfg.items()}
-
-
-def _require(ok: bool, name: str, value: Any, allowed: Any) -> None:
-    if not ok:
-        raise ValueError(f"{name}={value!r} is invalid; allowed: {allowed}")

@@ -43,10 +43,15 @@ def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
     result = evaluate(
         env, agent.policy, episodes=cfg.episodes, seed=cfg.seed, max_steps=env_config.episode_steps
     )
-    metrics = {"checkpoint": str(checkpoint), "n_pegs": env_config.n_pegs,
-               "friction": env_config.friction, "clearance_mm": env_config.clearance_mm,
-               **result.as_metrics()}
-    output = Path(cfg.output) if cfg.output else run_dir / f"evaluate_{env_config.n_pegs}peg_f{env_config.friction}_c{env_config.clearance_mm}.json"
+    setting = f"{env_config.n_pegs}peg_f{env_config.friction}_c{env_config.clearance_mm}"
+    metrics = {
+        "checkpoint": str(checkpoint),
+        "n_pegs": env_config.n_pegs,
+        "friction": env_config.friction,
+        "clearance_mm": env_config.clearance_mm,
+        **result.as_metrics(),
+    }
+    output = Path(cfg.output) if cfg.output else run_dir / f"evaluate_{setting}.json"
     output.write_text(json.dumps(metrics, indent=2))
     if cfg.video:
         metrics["video"] = str(

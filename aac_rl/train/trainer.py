@@ -39,6 +39,8 @@ from aac_rl.train.config import Experiment
 from aac_rl.train.evaluation import evaluate
 
 METRICS_NAME = "metrics.jsonl"
+SUMMARY_NAME = "summary.json"
+"""Written when a run has finished: its presence marks the run as done."""
 EVAL_SEED_OFFSET = 1_000_003
 """Evaluation episodes are seeded apart from training ones (seed + this offset)."""
 
@@ -165,7 +167,7 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
     bar.close()
     summary = {"frames": progress.frames, "updates": progress.updates, **last_eval}
     summary.update(timers.as_metrics())
-    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+    (run_dir / SUMMARY_NAME).write_text(json.dumps(summary, indent=2))
     eval_env.close()
     return summary
 

@@ -13,7 +13,7 @@ from torchrl.envs import EnvBase, GymEnv, TensorDictPrimer, TransformedEnv
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.objectives import DDPGLoss, SoftUpdate, TD3Loss
 
-from aac_rl.agents import Agent, ActorCriticConfig, make_actor_critic_agent
+from aac_rl.agents import ActorCriticConfig, Agent, make_actor_critic_agent
 from aac_rl.objectives import AACLoss, CriticSnapshotUpdater
 
 ALGOS = ("ddpg", "td3", "aac")

@@ -51,13 +51,13 @@ def test_the_authors_code_variant_snapshots_the_target_critic():
         ("hidden_sizes", (), "non-empty"),
         ("hidden_sizes", (64, 0), "ints >= 1"),
         ("critic_inputs", ("",), "non-empty key names"),
-        ("actor_lr", 0.0, "(0.0, inf]"),
-        ("critic_lr", -1e-3, "(0.0, inf]"),
-        ("gamma", 1.5, "[0.0, 1.0]"),
-        ("tau", 0.0, "(0.0, 1.0]"),
-        ("exploration_noise", -0.1, "[0.0, inf]"),
-        ("noise_clip", "0.2", "[0.0, inf]"),
-        ("deactivate_vmap", "yes", "a bool"),
+        ("actor_lr", 0.0, "(0, inf]"),
+        ("critic_lr", -1e-3, "(0, inf]"),
+        ("gamma", 1.5, "[0, 1]"),
+        ("tau", 0.0, "(0, 1]"),
+        ("exploration_noise", -0.1, "[0, inf]"),
+        ("noise_clip", "0.2", "[0, inf]"),
+        ("deactivate_vmap", "yes", "(False, True)"),
     ],
 )
 def test_bad_values_name_the_field_and_the_allowed_values(field, value, allowed):
@@ -68,7 +68,7 @@ def test_bad_values_name_the_field_and_the_allowed_values(field, value, allowed)
 
 
 def test_from_dict_names_unknown_keys():
-    with pytest.raises(ValueError, match=r"unknown ActorCriticConfig keys \['lr', 'n_step'\]"):
+    with pytest.raises(ValueError, match=r"unknown ActorCriticConfig key\(s\) \['lr', 'n_step'\]"):
         ActorCriticConfig.from_dict({"algo": "td3", "lr": 1e-3, "n_step": 3})
 
 

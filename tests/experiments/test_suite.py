@@ -91,7 +91,7 @@ def test_a_failed_run_blocks_its_dependents_not_the_others(tmp_path):
     run_local([broken, dependent, independent], jobs=1, on_outcome=outcomes.append)
     status = {o.id: o for o in outcomes}
     assert status[broken.id].status == "failed"
-    assert "batch_size must be an int >= 1" in status[broken.id].error
+    assert "batch_size=0 is invalid" in status[broken.id].error
     assert status[dependent.id].status == "blocked"
     # Not blocked: it ran, and failed only because its source has no checkpoint on disk.
     assert status[independent.id].status == "failed"
