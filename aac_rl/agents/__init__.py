@@ -3,6 +3,7 @@
 from aac_rl.agents.actor_critic import ActorCriticAgent, make_actor_critic_agent
 from aac_rl.agents.base import Agent
 from aac_rl.agents.builders import (
+    make_adam,
     make_exploration_module,
     make_loss_module,
     make_networks,
@@ -22,6 +23,7 @@ __all__ = [
     "make_exploration_module",
     "make_loss_module",
     "make_networks",
+    "make_adam",
     "make_optimizers",
     "make_target_updater",
 ]

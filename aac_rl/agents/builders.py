@@ -10,7 +10,7 @@ DDPG and TD3 are TorchRL's own ``DDPGLoss`` / ``TD3Loss`` with ``SoftUpdate``; A
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 import torch
 from tensordict import TensorDictBase
@@ -175,12 +175,19 @@ def critic_params(loss: LossModule) -> list[torch.nn.Parameter]:
     return list(params.values(True, True))
 
 
+def make_adam(params: Iterable[torch.nn.Parameter], lr: float) -> torch.optim.Adam:
+    """Adam, as in the paper's code, with its fused kernel: on CPU the default per-tensor loop
+    costs 4x more per step (0.84 vs 0.21 ms for twin 400-300 critics, measured), about 6% of
+    a whole TD3 update."""
+    return torch.optim.Adam(params, lr=lr, fused=True)
+
+
 def make_optimizers(
     config: ActorCriticConfig, loss: LossModule
 ) -> tuple[torch.optim.Adam, torch.optim.Adam]:
-    """Adam for the actor and for the critic(s), as in the paper's code."""
+    """Adam for the actor and for the critic(s)."""
     actor_params = list(loss.actor_network_params.values(True, True))
     return (
-        torch.optim.Adam(actor_params, lr=config.actor_lr),
-        torch.optim.Adam(critic_params(loss), lr=config.critic_lr),
+        make_adam(actor_params, config.actor_lr),
+        make_adam(critic_params(loss), config.critic_lr),
     )

@@ -30,6 +30,7 @@ from torchrl.envs import EnvBase, Transform
 from torchrl.modules import AdditiveGaussianModule
 from torchrl.objectives import SoftUpdate
 
+from aac_rl.agents.builders import make_adam
 from aac_rl.agents.networks import make_actor, make_critic
 from aac_rl.hrl.config import AdInfoHRLConfig
 from aac_rl.hrl.loss import AdInfoHRLLoss
@@ -87,15 +88,9 @@ class AdInfoHRLAgent:
                 device=device,
             ),
         )
-        self.critic_optimizer = torch.optim.Adam(
-            loss.qvalue_network_params.parameters(), lr=config.critic_lr
-        )
-        self.actor_optimizer = torch.optim.Adam(
-            loss.actor_network_params.parameters(), lr=config.actor_lr
-        )
-        self.option_optimizer = torch.optim.Adam(
-            loss.option_network.parameters(), lr=config.option_lr
-        )
+        self.critic_optimizer = make_adam(loss.qvalue_network_params.parameters(), config.critic_lr)
+        self.actor_optimizer = make_adam(loss.actor_network_params.parameters(), config.actor_lr)
+        self.option_optimizer = make_adam(loss.option_network.parameters(), config.option_lr)
         self.option_buffer = ReplayBuffer(
             storage=LazyTensorStorage(config.option_update_every, device=device)
         )
