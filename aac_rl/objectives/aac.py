@@ -28,6 +28,8 @@ from torchrl.envs.utils import step_mdp
 from torchrl.objectives import TD3Loss
 from torchrl.objectives.utils import _cache_values, distance_loss
 
+from aac_rl.validation import check_choice, check_int
+
 SnapshotSource = Literal["online", "target"]
 SnapshotReduction = Literal["mean_of_min", "min_of_mean"]
 
@@ -106,18 +108,9 @@ class AACLoss(TD3Loss):
         deactivate_vmap: bool = False,
         use_prioritized_weights: str | bool = "auto",
     ) -> None:
-        if not _is_positive_int(num_snapshots):
-            raise ValueError(f"num_snapshots must be an integer >= 1, got {num_snapshots!r}.")
-        if snapshot_source not in get_args(SnapshotSource):
-            raise ValueError(
-                f"snapshot_source must be one of {get_args(SnapshotSource)}, "
-                f"got {snapshot_source!r}."
-            )
-        if snapshot_reduction not in get_args(SnapshotReduction):
-            raise ValueError(
-                f"snapshot_reduction must be one of {get_args(SnapshotReduction)}, "
-                f"got {snapshot_reduction!r}."
-            )
+        check_int("num_snapshots", num_snapshots, 1)
+        check_choice("snapshot_source", snapshot_source, get_args(SnapshotSource))
+        check_choice("snapshot_reduction", snapshot_reduction, get_args(SnapshotReduction))
         super().__init__(
             actor_network,
             qvalue_network,
@@ -246,7 +239,3 @@ class AACLoss(TD3Loss):
             "snapshot_qvalue_network_params",
         )
         return loss_qval, metadata
-
-
-def _is_positive_int(value: object) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool) and value >= 1

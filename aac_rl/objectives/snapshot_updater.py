@@ -18,7 +18,8 @@ from typing import Any
 
 from torchrl.objectives import SoftUpdate
 
-from aac_rl.objectives.aac import AACLoss, _is_positive_int
+from aac_rl.objectives.aac import AACLoss
+from aac_rl.validation import check_int
 
 
 class CriticSnapshotUpdater(SoftUpdate):
@@ -53,10 +54,7 @@ class CriticSnapshotUpdater(SoftUpdate):
             raise ValueError(
                 f"loss_module must be an AACLoss, got {type(loss_module).__name__}."
             )
-        if not _is_positive_int(snapshot_interval):
-            raise ValueError(
-                f"snapshot_interval must be an integer >= 1, got {snapshot_interval!r}."
-            )
+        check_int("snapshot_interval", snapshot_interval, 1)
         super().__init__(loss_module, eps=eps, tau=tau)
         self.snapshot_interval = snapshot_interval
         self.counter = 0
