@@ -25,10 +25,13 @@ from pathlib import Path
 import torch
 from omegaconf import OmegaConf
 from torchrl.collectors import Collector
+from torchrl.data import ReplayBuffer
 from tqdm import tqdm
 
+from aac_rl.agents import Agent
 from aac_rl.train.builders import make_agent, make_agent_env, make_logger, make_replay_buffer
 from aac_rl.train.checkpoint import (
+    CHECKPOINT_NAME,
     Progress,
     load_checkpoint,
     restore_replay_buffer,
@@ -77,30 +80,16 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
     replay_buffer = make_replay_buffer(run.buffer_size, algo.batch_size)
     random_frames = algo.init_random_frames
     if run.init_from is not None:
-        try:
-            agent.load_state_dict(load_checkpoint(run.init_from)["agent"])
-        except (RuntimeError, KeyError) as error:
-            raise ValueError(
-                f"init_from={run.init_from}: its agent does not fit this run's algo config "
-                f"(use the algorithm and network sizes it was trained with): {error}"
-            ) from error
+        _load_for_transfer(agent, run.init_from)
         random_frames = 0
     learning_starts = max(random_frames, algo.batch_size)
 
-    progress, logger_state = Progress(next_eval=run.eval_every), None
-    if resume and (run_dir / "checkpoint.pt").exists():
-        state = load_checkpoint(run_dir)
-        agent.load_state_dict(state["agent"])
-        progress = Progress(**state["progress"])
-        logger_state = state["logger"]
-        if not restore_replay_buffer(run_dir, state, replay_buffer):
-            print(f"warning: {run_dir} has no saved replay buffer; resuming with an empty one")
-        _truncate_metrics(run_dir / METRICS_NAME, progress.frames)
-        restore_rng(state)  # last: building the objects above drew from the RNGs
+    progress, logger_state, last_eval = Progress(next_eval=run.eval_every), None, {}
+    if resume and (run_dir / CHECKPOINT_NAME).exists():
+        progress, logger_state, last_eval = _resume(run_dir, agent, replay_buffer)
     logger = make_logger(experiment.logger, run_dir, run_dir.name, logger_state)
 
     timers = _Timers()
-    last_eval: dict[str, float] = {}
     bar = tqdm(
         total=run.total_frames, initial=progress.frames, disable=not run.progress, unit="frame"
     )
@@ -172,6 +161,32 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
     return summary
 
 
+def _load_for_transfer(agent: Agent, init_from: str) -> None:
+    try:
+        agent.load_state_dict(load_checkpoint(init_from)["agent"])
+    except (RuntimeError, KeyError) as error:
+        raise ValueError(
+            f"init_from={init_from}: its agent does not fit this run's algo config "
+            f"(use the algorithm and network sizes it was trained with): {error}"
+        ) from error
+
+
+def _resume(
+    run_dir: Path, agent: Agent, replay_buffer: ReplayBuffer
+) -> tuple[Progress, dict | None, dict[str, float]]:
+    """Restore a run from its checkpoint: agent, buffer, counters, metrics file, RNG states."""
+    state = load_checkpoint(run_dir)
+    agent.load_state_dict(state["agent"])
+    if not restore_replay_buffer(run_dir, state, replay_buffer):
+        print(f"warning: {run_dir} has no saved replay buffer; resuming with an empty one")
+    progress = Progress(**state["progress"])
+    evaluations = _truncate_metrics(run_dir / METRICS_NAME, progress.frames)
+    last = evaluations[-1] if evaluations else {}
+    last_eval = {name: value for name, value in last.items() if name.startswith("eval/")}
+    restore_rng(state)  # last: building the agent and the envs drew from the RNGs
+    return progress, state["logger"], last_eval
+
+
 def _record(run_dir: Path, logger, frames: int, metrics: dict[str, float]) -> None:
     with open(run_dir / METRICS_NAME, "a") as file:
         file.write(json.dumps({"frames": frames, **metrics}) + "\n")
@@ -180,10 +195,13 @@ def _record(run_dir: Path, logger, frames: int, metrics: dict[str, float]) -> No
             logger.log_scalar(name, value, step=frames)
 
 
-def _truncate_metrics(path: Path, frames: int) -> None:
-    """Drop the evaluations a killed run logged after its last checkpoint (they are redone)."""
+def _truncate_metrics(path: Path, frames: int) -> list[dict]:
+    """Drop the evaluations a killed run logged after its last checkpoint (they are redone);
+    returns the ones kept."""
     if not path.exists():
-        return
-    kept = [line for line in path.read_text().splitlines() if json.loads(line)["frames"] <= frames]
-    path.write_text("".join(line + "\n" for line in kept))
+        return []
+    kept = [record for line in path.read_text().splitlines()
+            if (record := json.loads(line))["frames"] <= frames]
+    path.write_text("".join(json.dumps(record) + "\n" for record in kept))
+    return kept
 

@@ -2,7 +2,7 @@ import pytest
 
 # A run small enough for a test: a short episode, tiny networks, few frames.
 TINY = [
-    "env.episode_steps=25",
+    "env.episode_steps=40",  # the residual controller inserts in ~30 steps
     "algo.hidden_sizes=[32,32]",
     "algo.batch_size=32",
     "algo.init_random_frames=50",

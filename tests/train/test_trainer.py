@@ -37,8 +37,14 @@ def test_same_seed_same_metrics(tiny_overrides, tmp_path):
     assert _evals(tmp_path / "a") == _evals(tmp_path / "b")
 
 
+def _eval_summary(summary):
+    """The summary without wall-clock times, as JSON (so that NaN equals NaN)."""
+    kept = {k: v for k, v in summary.items() if not k.startswith("time/")}
+    return json.dumps(kept, sort_keys=True)
+
+
 def test_killed_and_resumed_run_equals_uninterrupted_run(tiny_overrides, tmp_path, monkeypatch):
-    _run(tiny_overrides("total_frames=300", run="whole"))
+    whole = _run(tiny_overrides("total_frames=300", run="whole"))
 
     # Kill the second run in the middle of its last segment, after it logged an evaluation
     # that the resumed run must redo rather than duplicate.
@@ -58,6 +64,16 @@ def test_killed_and_resumed_run_equals_uninterrupted_run(tiny_overrides, tmp_pat
     with pytest.raises(KeyboardInterrupt):
         _run(tiny_overrides("total_frames=300", run="cut"))
     monkeypatch.setattr(trainer, "evaluate", real_evaluate)
-    _run(tiny_overrides("total_frames=300", run="cut"), resume=True)
+    resumed = _run(tiny_overrides("total_frames=300", run="cut"), resume=True)
 
     assert _evals(tmp_path / "cut") == _evals(tmp_path / "whole")
+    assert _eval_summary(resumed) == _eval_summary(whole)
+
+
+def test_resuming_a_finished_segment_keeps_the_last_evaluation(tiny_overrides, tmp_path):
+    """A run killed after its last checkpoint but before its summary still reports metrics."""
+    whole = _run(tiny_overrides(run="done"))
+    (tmp_path / "done" / "summary.json").unlink()
+    again = _run(tiny_overrides(run="done"), resume=True)
+    assert "eval/success_rate" in again
+    assert _eval_summary(again) == _eval_summary(whole)

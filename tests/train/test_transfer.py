@@ -28,7 +28,7 @@ def test_single_peg_policy_is_tested_and_retrained_on_the_dual_task(tiny_overrid
     source = tmp_path / "source"
 
     cfg = load_config(
-        "evaluate", [f"checkpoint={source}", "env=dual", "env.episode_steps=25", "episodes=2"]
+        "evaluate", [f"checkpoint={source}", "env=dual", "env.episode_steps=40", "episodes=2"]
     )
     metrics = evaluate_checkpoint(cfg, use_run_env=False)
     assert metrics["n_pegs"] == 2 and metrics["eval/episodes"] == 2
