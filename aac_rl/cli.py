@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import sys
 import warnings
 from collections.abc import Sequence
@@ -35,6 +36,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "ignore", message="Creating .*WeightUpdater", category=DeprecationWarning
     )
     from hydra.errors import HydraException
+
+    logging.getLogger("torchrl").setLevel(logging.WARNING)  # not one INFO line per buffer
 
     parser = argparse.ArgumentParser(prog="aac-rl", description=__doc__.split("\n\n")[0])
     commands = parser.add_subparsers(dest="command", required=True)

@@ -18,7 +18,7 @@ transfer_frames: 200
 transfers:
   - {name: single_to_dual, source: {task: single, setting: f05_c1}, target: {task: dual, setting: f05_c1}}
 overrides:
-  - env.episode_steps=25
+  - env.episode_steps=40         # the residual controller inserts in ~30 steps
   - algo.hidden_sizes=[32,32]
   - algo.batch_size=32
   - algo.init_random_frames=50
