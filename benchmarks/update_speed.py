@@ -1,17 +1,24 @@
-"""Update speed of TD3Loss, AACLoss (K = 2, 3, 5, 10) and a plain-PyTorch TD3 floor.
+"""Update speed of TD3Loss, AACLoss (K = 2, 3, 5, 10), adInfoHRL (O = 2, 4, 6) and a
+plain-PyTorch TD3 floor.
 
 All variants run in one process on the same actor/critic networks (``make_actor`` /
 ``make_critic``) and the same replay batch. One *update* is what a training loop does per
-replay sample: a critic step, and every ``policy_delay`` updates an actor step plus the
-target (or snapshot) updater step. Variants are timed in interleaved rounds so that load from
-other processes hits them alike; for each variant the least disturbed round (the minimum over
-rounds of the mean time per update) is reported, with the ratio to TD3Loss. Times are CPU
-seconds of this process by default (``--clock cpu``): on a shared machine, wall time mostly
-measures the other processes.
+replay sample: a critic step, and every ``policy_delay`` updates an actor step plus the target
+(or snapshot) updater step; for adInfoHRL, ``AdInfoHRLAgent.update``: a critic step and every
+``policy_delay`` updates an option-policy step plus the soft target update. Variants are timed
+in interleaved rounds so that load from other processes hits them alike; for each variant the
+least disturbed round (the minimum over rounds of the mean time per update) is reported, with
+the ratio to TD3Loss. Times are CPU seconds of this process by default (``--clock cpu``): on a
+shared machine, wall time mostly measures the other processes.
 
     python benchmarks/update_speed.py                       # 256-256 nets, batch 256
     python benchmarks/update_speed.py --hidden 400 300      # the paper's networks
     python benchmarks/update_speed.py --breakdown           # where AAC's extra time goes
+    python benchmarks/update_speed.py --option-network      # adInfoHRL's option-network cost
+
+``--option-network`` times one option-network step (batch 50); the default schedule runs 4000
+steps every 5000 frames, i.e. 0.8 steps per collected frame, plus one advantage pass over the
+on-policy buffer per training.
 """
 
 from __future__ import annotations
@@ -30,10 +37,12 @@ from torchrl.objectives import SoftUpdate, TD3Loss
 from torchrl.objectives.utils import TargetNetUpdater
 
 from aac_rl.agents import make_actor, make_critic
+from aac_rl.hrl import AdInfoHRLAgent, AdInfoHRLConfig, make_adinfohrl_loss
 from aac_rl.objectives import AACLoss, CriticSnapshotUpdater
 
 OBS_DIM, ACTION_DIM = 12, 6  # the peg-in-hole task's state and action
 SNAPSHOT_COUNTS = (2, 3, 5, 10)
+OPTION_COUNTS = (2, 4, 6)
 
 
 def make_batch(batch_size: int, spec: Bounded) -> TensorDict:
@@ -123,6 +132,19 @@ def plain_td3_update_fn(
     return update
 
 
+def hrl_agent(
+    hidden: list[int], spec: Bounded, num_options: int, policy_delay: int
+) -> AdInfoHRLAgent:
+    config = AdInfoHRLConfig(
+        num_options=num_options,
+        hidden_sizes=tuple(hidden),
+        option_hidden_sizes=tuple(hidden),
+        policy_delay=policy_delay,
+    )
+    loss = make_adinfohrl_loss(config, OBS_DIM, spec)
+    return AdInfoHRLAgent(config, loss, spec, torch.device("cpu"))
+
+
 def build_variants(
     hidden: list[int], spec: Bounded, policy_delay: int, deactivate_vmap: bool
 ) -> dict[str, Callable[[TensorDictBase], None]]:
@@ -148,6 +170,9 @@ def build_variants(
         aac.make_value_estimator(gamma=0.99)
         updater = CriticSnapshotUpdater(aac, tau=0.005)
         variants[f"AACLoss K={k}"] = torchrl_update_fn(aac, updater, policy_delay)
+    for num_options in OPTION_COUNTS:
+        agent = hrl_agent(hidden, spec, num_options, policy_delay)
+        variants[f"adInfoHRL O={num_options}"] = agent.update
     variants["plain PyTorch TD3"] = plain_td3_update_fn(*fresh(), spec, policy_delay)
     return variants
 
@@ -224,6 +249,29 @@ def breakdown(
     return pieces
 
 
+def option_network_pieces(
+    hidden: list[int], spec: Bounded
+) -> dict[str, Callable[[TensorDictBase], None]]:
+    """One option-network gradient step of adInfoHRL per O, on its own advantage-weighted
+    on-policy minibatch (the batch handed to each piece is ignored)."""
+    pieces: dict[str, Callable[[TensorDictBase], None]] = {}
+    for num_options in OPTION_COUNTS:
+        agent = hrl_agent(hidden, spec, num_options, policy_delay=2)
+        buffer = make_batch(agent.config.option_update_every, spec)
+        buffer.set(agent.loss.tensor_keys.behaviour_log_prob, torch.zeros(buffer.shape))
+        agent.loss.add_advantage(buffer)
+        minibatch = buffer[: agent.config.option_batch_size]
+
+        def step(_: TensorDictBase, agent=agent, minibatch=minibatch) -> None:
+            loss, _ = agent.loss.option_loss(minibatch)
+            agent.option_optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            agent.option_optimizer.step()
+
+        pieces[f"O={num_options} option-network step (batch 50)"] = step
+    return pieces
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--hidden", type=int, nargs="+", default=[256, 256])
@@ -234,6 +282,7 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--clock", choices=sorted(CLOCKS), default="cpu")
     parser.add_argument("--breakdown", action="store_true")
+    parser.add_argument("--option-network", action="store_true")
     parser.add_argument(
         "--deactivate-vmap", action="store_true", help="TorchRL's loop over critics, not vmap"
     )
@@ -265,6 +314,13 @@ def main() -> None:
             piece_seconds = time_variants(pieces, batch, args.updates_per_round, args.rounds, clock)
         for piece, s in piece_seconds.items():
             print(f"  {piece:<44} {s * 1e3:7.2f}")
+
+    if args.option_network:
+        print("\noption network (ms):")
+        pieces = option_network_pieces(args.hidden, spec)
+        piece_seconds = time_variants(pieces, batch, args.updates_per_round, args.rounds, clock)
+        for name, s in piece_seconds.items():
+            print(f"  {name:<44} {s * 1e3:7.2f}")
 
 
 if __name__ == "__main__":
