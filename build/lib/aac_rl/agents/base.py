@@ -1,0 +1,44 @@
+"""What the trainer needs from an agent, whatever its algorithm.
+
+An agent owns its networks, losses, optimisers and target/snapshot updaters. The trainer only
+collects with ``exploration_policy``, evaluates ``policy``, appends ``env_transforms()`` to the
+envs they run in, hands every collected batch to ``observe`` and every replay sample to
+``update``, and checkpoints ``state_dict``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol, runtime_checkable
+
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torchrl.envs import Transform
+
+
+@runtime_checkable
+class Agent(Protocol):
+    policy: TensorDictModuleBase
+    """Deterministic policy used for evaluation (and for transfer to another task)."""
+
+    exploration_policy: TensorDictModuleBase
+    """Policy used by the collector: ``policy`` plus exploration noise."""
+
+    def env_transforms(self) -> list[Transform]:
+        """Transforms the policy needs on its env, e.g. a primer for state carried between steps.
+
+        Actor-critic agents need none; adInfoHRL carries its option and hold counter.
+        """
+
+    def observe(self, batch: TensorDictBase) -> None:
+        """Called with every collected batch, before it enters the replay buffer.
+
+        Off-policy agents ignore it; adInfoHRL fills its on-policy option buffer here.
+        """
+
+    def update(self, sample: TensorDictBase) -> TensorDictBase:
+        """One gradient step on a replay sample; returns detached scalar metrics."""
+
+    def state_dict(self) -> dict[str, Any]:
+        """Everything needed to resume: networks, optimisers, updaters, counters."""
+
+    def load_state_dict(self, state: dict[str, Any]) -> None: ...

@@ -1,0 +1,12 @@
+# aac-rl plot: figures and the results table of a suite folder.
+#   aac-rl plot suite_dir=suites/paper_curves
+#   aac-rl plot suite_dir=suites/smoke output_dir=docs/figures 'metrics=[eval/success_rate]'
+# The keys below are those of aac_rl.experiments.ReportConfig.
+suite_dir: ???
+output_dir: null           # default: <suite_dir>/report
+metrics: [eval/mean_return, eval/success_rate]   # one figure per metric (the paper plots the return)
+success_threshold: 0.8     # frames to reach this success rate = sample efficiency
+final_window: 5            # a seed's final score = mean of its last this-many evaluations
+bootstrap_resamples: 2000  # percentile bootstrap of the interquartile mean, over seeds
+confidence: 0.95
+seed: 0                    # bootstrap seed: the table is reproducible

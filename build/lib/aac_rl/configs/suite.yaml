@@ -1,0 +1,19 @@
+# aac-rl suite: a grid of training runs, their transfers, and the from-scratch baselines.
+#   aac-rl suite experiment=paper_curves jobs=2                 all of paper Figs. 3-7
+#   aac-rl suite experiment=paper_transfer jobs=2               paper Figs. 6-8 (transfers)
+#   aac-rl suite experiment=smoke                               the whole pipeline in minutes
+#   aac-rl suite experiment=paper_curves dry_run=true           list the runs and their state
+#   aac-rl suite experiment=paper_curves backend=ray ray_address=auto jobs=64
+# Re-running the same command skips finished runs and resumes interrupted ones. Any key of the
+# preset can be overridden: 'experiment.seeds=[0,1,2]' experiment.frames=20000 ...
+# The keys below are those of aac_rl.experiments.SuiteConfig.
+defaults:
+  - experiment: smoke
+  - _self_
+
+output_dir: suites/${experiment.name}
+jobs: 2                    # runs in flight at once (worker processes, or Ray tasks)
+backend: local             # local (process pool on this machine) | ray (pip install 'ray[default]')
+ray_address: null          # ray.init(address=...): auto joins a running cluster, null starts one
+threads_per_job: 1         # torch threads per run (and CPUs per Ray task)
+dry_run: false             # list the planned runs and their state; run nothing

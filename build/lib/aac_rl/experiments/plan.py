@@ -1,0 +1,156 @@
+"""From the expanded grid to runnable tickets: every config composed, every folder inspected.
+
+Composing each run's config through the trainer's own ``load_config`` and validating it with
+``Experiment.from_config`` before the first run starts means that a bad key or value anywhere in
+a suite fails at once, naming the run. The state of each run is read from its folder:
+``summary.json`` means finished (skipped), ``checkpoint.pt`` means interrupted (resumed), and
+anything else starts afresh. A folder whose saved config differs from the one composed now is an
+error, not a silent skip: it holds the result of a different experiment.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from hydra.errors import HydraException
+from omegaconf import DictConfig, OmegaConf
+
+from aac_rl.experiments.grid import Job, expand
+from aac_rl.experiments.spec import SuiteSpec, override_key
+from aac_rl.train.checkpoint import CHECKPOINT_NAME
+from aac_rl.train.config import Experiment, load_config
+from aac_rl.train.trainer import EVAL_SEED_OFFSET, SUMMARY_NAME
+
+RunState = Literal["new", "resume", "done"]
+
+EVALUATION_NAME = "evaluation.json"
+"""What a test job writes (the metrics of ``aac-rl evaluate``)."""
+_RUN_SPECIFIC_KEYS = ("output_dir", "init_from", "resume", "progress")
+"""Saved-config keys that name folders or the console rather than the experiment."""
+_PER_RUN_KEYS = frozenset(
+    {"seed", "total_frames", "output_dir", "init_from", "progress", "checkpoint", "episodes",
+     "output"}
+)
+"""Plain values that differ between the runs of one group: merged into a config composed once
+per group, because a Hydra compose costs ~0.15 s and the paper's grid has 405 runs."""
+
+
+@dataclass(frozen=True)
+class Ticket:
+    """A job ready to run in any process: its composed config travels as YAML."""
+
+    job: Job
+    path: str
+    """The run folder."""
+    config_yaml: str
+    """The run's config as the trainer saves it (``Experiment.to_config``), or the composed
+    ``evaluate`` config of a test."""
+    state: RunState
+    work: int
+    """Environment steps the job simulates (frames, or episodes x steps for a test): the unit
+    of the suite's progress bar."""
+    threads: int = 1
+
+    @property
+    def id(self) -> str:
+        return self.job.id
+
+
+def plan(spec: SuiteSpec, suite_dir: Path, *, threads: int = 1) -> list[Ticket]:
+    """Compose and validate every run of ``spec`` under ``suite_dir``; read each run's state."""
+    tickets: dict[str, Ticket] = {}
+    compose = _Composer()
+    for job in expand(spec):
+        path = suite_dir / job.id
+        if job.kind == "test":
+            source = tickets[job.source]
+            trained = OmegaConf.create(source.config_yaml)
+            episodes = trained.eval_episodes
+            cfg = compose("evaluate", job, [
+                f"checkpoint={source.path}",
+                f"env={job.condition.task}",
+                f"setting={job.condition.setting}",
+                f"episodes={episodes}",
+                # The trainer's evaluation seed: the test meets the same episodes as the
+                # re-trained run's evaluations, so the two curves are paired.
+                f"seed={job.seed + EVAL_SEED_OFFSET}",
+                f"output={path / EVALUATION_NAME}",
+                *job.overrides,
+            ])
+            state: RunState = "done" if (path / EVALUATION_NAME).is_file() else "new"
+            work = episodes * cfg.env.episode_steps
+        else:
+            folders = [f"output_dir={path}", "progress=false"]
+            if job.source is not None:
+                folders.append(f"init_from={tickets[job.source].path}")
+            cfg = _validated(compose("train", job, [*job.overrides, *folders]), job)
+            _check_same_experiment(path, cfg, job)
+            state = _train_state(path)
+            work = job.frames
+        tickets[job.id] = Ticket(job=job, path=str(path), state=state, work=work,
+                                 config_yaml=OmegaConf.to_yaml(cfg, resolve=True), threads=threads)
+    return list(tickets.values())
+
+
+class _Composer:
+    """``load_config`` with the per-run values merged into one composition per group."""
+
+    def __init__(self) -> None:
+        self._groups: dict[tuple[str, ...], DictConfig] = {}
+
+    def __call__(self, name: str, job: Job, overrides: list[str]) -> DictConfig:
+        shared = tuple(o for o in overrides if override_key(o) not in _PER_RUN_KEYS)
+        per_run = [o for o in overrides if override_key(o) in _PER_RUN_KEYS]
+        key = (name, *shared)
+        if key not in self._groups:
+            try:
+                self._groups[key] = load_config(name, list(shared))
+            except HydraException as error:
+                raise ValueError(f"run {job.id}: {error}") from error
+        return OmegaConf.merge(self._groups[key], OmegaConf.from_dotlist(per_run))
+
+
+def _validated(cfg: DictConfig, job: Job) -> DictConfig:
+    """The config as the trainer itself writes it (``Experiment.to_config``), validated."""
+    try:
+        return Experiment.from_config(cfg).to_config()
+    except ValueError as error:
+        raise ValueError(f"run {job.id}: {error}") from error
+
+
+def _train_state(path: Path) -> RunState:
+    if (path / SUMMARY_NAME).is_file():
+        return "done"
+    if (path / CHECKPOINT_NAME).is_file():
+        return "resume"
+    return "new"
+
+
+def _check_same_experiment(path: Path, cfg: DictConfig, job: Job) -> None:
+    saved_path = path / "config.yaml"
+    if not saved_path.is_file():
+        return
+    saved = _experiment_keys(OmegaConf.to_container(_validated(OmegaConf.load(saved_path), job)))
+    wanted = _experiment_keys(OmegaConf.to_container(cfg))
+    differing = sorted(k for k in saved.keys() | wanted.keys() if saved.get(k) != wanted.get(k))
+    if differing:
+        shown = ", ".join(f"{k}: {saved.get(k)!r} -> {wanted.get(k)!r}" for k in differing[:5])
+        raise ValueError(
+            f"run {job.id}: {saved_path} was written for a different experiment ({shown}); "
+            "delete that run folder or give the suite another output_dir"
+        )
+
+
+def _experiment_keys(config: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """The config flattened to dotted keys, without the run-specific ones."""
+    flat: dict[str, Any] = {}
+    for key, value in config.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(_experiment_keys(value, f"{name}."))
+        elif name not in _RUN_SPECIFIC_KEYS:
+            flat[name] = value
+    return flat

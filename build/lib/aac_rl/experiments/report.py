@@ -1,0 +1,167 @@
+"""``aac-rl plot``: a suite folder -> learning-curve and transfer figures plus a results table.
+
+Everything is read from the folder: the spec from ``suite.json`` and the runs it implies, the
+evaluations from each run's files. So the report of a finished suite can be rebuilt at any time,
+and that of a running one shows what is there so far.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from aac_rl.envs import PAPER_SETTINGS
+from aac_rl.experiments.grid import Job, expand
+from aac_rl.experiments.manifest import read_manifest
+from aac_rl.experiments.plots import Panel, Series, plot_panels
+from aac_rl.experiments.results import load_curves, load_tests
+from aac_rl.experiments.spec import Condition
+from aac_rl.experiments.tables import (
+    RETURN,
+    SUCCESS,
+    TableOptions,
+    columns,
+    markdown_table,
+    table_row,
+)
+
+REPORT_NAME = "results.md"
+MODE_LABELS = {"test": "tested", "retrain": "re-trained", "scratch": "from scratch"}
+"""The three ways to a transfer target, in the order of the table rows."""
+
+
+@dataclass(frozen=True)
+class ReportConfig:
+    """The keys of ``configs/plot.yaml``."""
+
+    suite_dir: str
+    output_dir: str | None = None
+    """Where figures and ``results.md`` go (default: ``<suite_dir>/report``)."""
+    metrics: tuple[str, ...] = (RETURN, SUCCESS)
+    """One figure per metric and task (and per transfer figure)."""
+    table: TableOptions = field(default_factory=TableOptions)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> ReportConfig:
+        data = dict(data)
+        table_keys = set(TableOptions.__dataclass_fields__)
+        known = {"suite_dir", "output_dir", "metrics"} | table_keys
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown key(s) {unknown} in the plot config; valid: {sorted(known)}")
+        metrics = tuple(data.pop("metrics", cls.metrics))
+        if not metrics or not all(isinstance(m, str) and m for m in metrics):
+            raise ValueError(f"metrics must be a non-empty list of metric names, got {metrics!r}")
+        table = TableOptions(**{k: data.pop(k) for k in table_keys & set(data)})
+        return cls(metrics=metrics, table=table, **data)
+
+    @property
+    def report_dir(self) -> Path:
+        return Path(self.output_dir) if self.output_dir else Path(self.suite_dir) / "report"
+
+
+@dataclass(frozen=True)
+class _Group:
+    """The runs behind one line of a figure and one row of a table."""
+
+    label: str
+    algorithm: str
+    kind: str
+    jobs: list[Job]
+
+
+def make_report(config: ReportConfig) -> list[Path]:
+    """Write the figures and ``results.md``; returns their paths (the table last)."""
+    suite_dir = Path(config.suite_dir)
+    spec = read_manifest(suite_dir)
+    jobs = expand(spec)
+    out = config.report_dir
+    figures: list[Path] = []
+    lines = [f"# Results: {spec.name}\n", *([f"{spec.description}\n"] if spec.description else []),
+             _legend(config.table)]
+
+    def group(label: str, algorithm: str, kind: str, condition: Condition,
+              transfer: str | None = None) -> _Group:
+        key = (kind, algorithm, condition, transfer)
+        return _Group(label, algorithm, kind,
+                      [j for j in jobs if (j.kind, j.algorithm, j.condition, j.transfer) == key])
+
+    def section(title: str, groups: list[_Group]) -> Panel:
+        panel, rows = _panel(title, groups, suite_dir, config, span=spec.transfer_frames)
+        lines.extend([f"### {title}\n", markdown_table(columns(config.table), rows)
+                      if rows else "_no evaluations yet_\n"])
+        return panel
+
+    if spec.curves:
+        lines.append(f"## Learning curves ({spec.frames} frames)\n")
+    for task in spec.tasks:
+        panels = [
+            section(_condition_title(condition),
+                    [group(a, a, "train", condition) for a in spec.algorithms])
+            for condition in (Condition(task, setting) for setting in spec.settings)
+        ]
+        figures += _figures(panels, config.metrics, out, f"curves_{task}", f"{task} peg-in-hole")
+
+    if spec.transfers:
+        lines.append(f"## Transfers (source: {spec.frames} frames; target: "
+                     f"{spec.transfer_frames} frames)\n")
+    for figure in dict.fromkeys(t.figure for t in spec.transfers):
+        panels = [
+            section(f"{t.name}: {t.source.label} -> {t.target.label}", [
+                group(f"{a} {MODE_LABELS[mode]}", a, mode, t.target,
+                      None if mode == "scratch" else t.name)
+                for a in spec.algorithms for mode in MODE_LABELS
+            ])
+            for t in spec.transfers if t.figure == figure
+        ]
+        figures += _figures(panels, config.metrics, out, f"transfer_{figure}",
+                            f"transfer: {figure}")
+
+    lines += ["## Figures\n", *(f"![{p.stem}]({p.name})\n" for p in figures)]
+    out.mkdir(parents=True, exist_ok=True)
+    table_path = out / REPORT_NAME
+    table_path.write_text("\n".join(lines))
+    return [*figures, table_path]
+
+
+def _figures(panels: Sequence[Panel], metrics: Sequence[str], out: Path, stem: str, title: str
+             ) -> list[Path]:
+    if not any(panel.series for panel in panels):
+        return []  # nothing evaluated yet
+    return [plot_panels(panels, metric, out / f"{stem}_{metric.split('/')[-1]}.png", title=title)
+            for metric in metrics]
+
+
+def _panel(title: str, groups: Sequence[_Group], suite_dir: Path, config: ReportConfig, *,
+           span: int) -> tuple[Panel, list[list[str]]]:
+    """Load each group's runs; those with evaluations become a series and a table row."""
+    metrics = tuple(dict.fromkeys((*config.metrics, SUCCESS, RETURN)))
+    series, rows = [], []
+    for g in groups:
+        load = load_tests if g.kind == "test" else load_curves
+        curves = load(suite_dir, g.jobs, metrics)
+        if curves is None:
+            continue
+        series.append(Series(g.label, curves, g.algorithm, kind=g.kind, span=span))
+        rows.append(table_row(g.label, curves, config.table, efficiency=g.kind != "test"))
+    return Panel(title, series), rows
+
+
+def _condition_title(condition: Condition) -> str:
+    setting = PAPER_SETTINGS.get(condition.setting)
+    detail = (f"friction {setting.friction:g}, clearance {setting.clearance_mm:g} mm"
+              if setting else condition.setting)
+    return f"{condition.task}, {detail}"
+
+
+def _legend(options: TableOptions) -> str:
+    return (
+        f"Over seeds: *final* = each seed's mean over its last {options.final_window} "
+        f"evaluations, then mean ± std; *frames to {100 * options.success_threshold:g}% "
+        "success* = first evaluation at or above it, mean ± std over the seeds that reach it; "
+        "*return spread* = std of all last-window returns of all seeds (stability); *IQM* = "
+        f"interquartile mean of the last-window scores with a {100 * options.confidence:g}% "
+        f"percentile bootstrap CI over seeds ({options.bootstrap_resamples} resamples).\n"
+    )

@@ -1,0 +1,78 @@
+"""``aac-rl suite``: plan a suite, skip what is finished, run the rest, report as it goes."""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+
+from aac_rl.experiments.backends import import_ray, run_local, run_ray
+from aac_rl.experiments.manifest import write_manifest
+from aac_rl.experiments.plan import Ticket, plan
+from aac_rl.experiments.progress import SuiteProgress
+from aac_rl.experiments.spec import SuiteConfig, SuiteSpec
+from aac_rl.experiments.worker import Outcome
+
+ERROR_LOG_NAME = "error.log"
+
+
+@dataclass(frozen=True)
+class SuiteResult:
+    tickets: list[Ticket]
+    outcomes: list[Outcome]
+    """One per ticket, in completion order; finished runs found on disk are ``skipped``."""
+    seconds: float
+
+    @property
+    def failed(self) -> list[Outcome]:
+        return [o for o in self.outcomes if not o.ok]
+
+
+def run_suite(spec: SuiteSpec, config: SuiteConfig, *, progress: bool = True) -> SuiteResult:
+    """Run every unfinished run of ``spec`` under ``config.output_dir``."""
+    if config.backend == "ray":
+        import_ray()  # a missing optional dependency fails before any work
+    suite_dir = Path(config.output_dir)
+    tickets = plan(spec, suite_dir, threads=config.threads_per_job)
+    states = Counter(t.state for t in tickets)
+    print(f"suite {spec.name} in {suite_dir}: {len(tickets)} runs: {states['done']} finished, "
+          f"{states['resume']} to resume, {states['new']} to start "
+          f"({config.backend}, {config.jobs} at a time)")
+    if config.dry_run:
+        for ticket in tickets:
+            print(f"  {ticket.state:<6} {ticket.id}  ({ticket.work} steps)")
+        return SuiteResult(tickets, [], 0.0)
+
+    write_manifest(spec, suite_dir)
+    start = time.perf_counter()
+    skipped = [Outcome(t.id, "skipped") for t in tickets if t.state == "done"]
+    todo = [t for t in tickets if t.state != "done"]
+    bar = SuiteProgress(todo, name=spec.name, enabled=progress and bool(todo))
+    by_id = {t.id: t for t in tickets}
+
+    def on_outcome(outcome: Outcome) -> None:
+        log = Path(by_id[outcome.id].path) / ERROR_LOG_NAME
+        if outcome.status == "failed":  # written at once: a suite may run for days
+            log.parent.mkdir(parents=True, exist_ok=True)
+            log.write_text(outcome.error)
+        elif outcome.ok:
+            log.unlink(missing_ok=True)  # an earlier attempt's
+        bar(outcome)
+
+    try:
+        if config.backend == "ray":
+            run_ray(todo, address=config.ray_address, on_outcome=on_outcome)
+        else:
+            run_local(todo, jobs=config.jobs, on_outcome=on_outcome)
+    finally:
+        bar.close()
+    result = SuiteResult(tickets, skipped + bar.outcomes, time.perf_counter() - start)
+    counts = Counter(o.status for o in result.outcomes)
+    print(f"suite {spec.name}: " + ", ".join(f"{n} {s}" for s, n in sorted(counts.items()))
+          + f" in {result.seconds:.0f} s")
+    for outcome in result.failed:
+        where = Path(by_id[outcome.id].path) / ERROR_LOG_NAME
+        print(f"  {outcome.status}: {outcome.id}" + (f" (see {where})"
+                                                     if outcome.status == "failed" else ""))
+    return result

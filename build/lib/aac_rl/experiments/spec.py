@@ -1,0 +1,227 @@
+"""What an experiment suite is: a grid of training runs and the transfers built on them.
+
+An experiment preset (``configs/experiment/*.yaml``) names algorithms (each a list of ``aac-rl
+train`` overrides), tasks (``env`` presets), contact settings (``setting`` presets), seeds and the
+frame budget of a learning curve; each transfer names a source (task, setting) and a target. The
+spec is validated here as a whole, before a single config is composed, so that a typo fails with
+the field's name instead of half-way through a suite that runs for days.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+"""Labels become folder names: no path separators, no spaces, no leading dot."""
+
+GRID_KEYS = frozenset({
+    "env", "setting", "env.n_pegs", "env.friction", "env.clearance_mm", "seed", "total_frames",
+    "init_from", "output_dir", "resume", "progress",
+})
+"""Keys the suite sets for each run itself; an override of one would silently break the grid."""
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One environment condition: a task preset (``env=...``) and a setting (``setting=...``)."""
+
+    task: str
+    setting: str
+
+    @property
+    def label(self) -> str:
+        return f"{self.task}_{self.setting}"
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], where: str) -> Condition:
+        _require_keys(data, {"task", "setting"}, where)
+        return cls(
+            task=_name(data["task"], f"{where}.task"),
+            setting=_name(data["setting"], f"{where}.setting"),
+        )
+
+
+@dataclass(frozen=True)
+class TransferSpec:
+    """Train on ``source``; then test the policy on ``target`` and re-train it there, next to a
+    from-scratch baseline on ``target`` with the same frame budget (paper Figs. 6-8)."""
+
+    name: str
+    source: Condition
+    target: Condition
+    figure: str
+    """Transfers that share a figure are drawn as its panels (the paper groups them so)."""
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], where: str) -> TransferSpec:
+        _require_keys(data, {"name", "source", "target"}, where, optional={"figure"})
+        name = _name(data["name"], f"{where}.name")
+        source = Condition.from_dict(data["source"], f"{where}.source")
+        target = Condition.from_dict(data["target"], f"{where}.target")
+        if source == target:
+            raise ValueError(f"{where}: source and target are both {source.label}; a transfer "
+                             "needs a different target")
+        figure = _name(data.get("figure") or name, f"{where}.figure")
+        return cls(name=name, source=source, target=target, figure=figure)
+
+
+@dataclass(frozen=True)
+class SuiteSpec:
+    """A validated experiment preset."""
+
+    name: str
+    algorithms: Mapping[str, tuple[str, ...]]
+    """Label -> ``aac-rl train`` overrides, e.g. ``aac_k5: [algo=aac, algo.num_snapshots=5]``."""
+    seeds: tuple[int, ...]
+    frames: int
+    """Frames of every learning-curve run and of every transfer's source run (paper: 1e5)."""
+    tasks: tuple[str, ...] = ()
+    """Env presets of the learning curves (single, dual, triple); may be empty for a suite
+    of transfers only."""
+    settings: tuple[str, ...] = ()
+    """Setting presets of the learning curves (f05_c1, f05_c05, f10_c1)."""
+    transfers: tuple[TransferSpec, ...] = ()
+    transfer_frames: int = 50_000
+    """Frames of each re-train and from-scratch run on a transfer target (paper: 5e4)."""
+    overrides: tuple[str, ...] = ()
+    """Overrides applied to every run after the algorithm's (e.g. smaller networks)."""
+    description: str = ""
+
+    @property
+    def curves(self) -> tuple[Condition, ...]:
+        """The (task, setting) grid of the learning curves."""
+        return tuple(Condition(t, s) for t in self.tasks for s in self.settings)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> SuiteSpec:
+        where = "experiment"
+        _require_keys(
+            data,
+            {"name", "algorithms", "seeds", "frames"},
+            where,
+            optional={"tasks", "settings", "transfers", "transfer_frames", "overrides",
+                      "description"},
+        )
+        algorithms = data["algorithms"]
+        if not isinstance(algorithms, Mapping) or not algorithms:
+            raise ValueError(f"{where}.algorithms must be a non-empty mapping label -> overrides, "
+                             f"got {algorithms!r}")
+        algorithms = {
+            _name(label, f"{where}.algorithms key"):
+                _overrides(o, f"{where}.algorithms.{label}", reserved=GRID_KEYS)
+            for label, o in algorithms.items()
+        }
+        seeds = _sequence(data["seeds"], f"{where}.seeds")
+        if not seeds or not all(isinstance(s, int) and s >= 0 for s in seeds):
+            raise ValueError(f"{where}.seeds must be a non-empty list of ints >= 0, got {seeds!r}")
+        if len(set(seeds)) != len(seeds):
+            raise ValueError(f"{where}.seeds has duplicates: {seeds!r}")
+        tasks = tuple(_name(t, f"{where}.tasks") for t in _sequence(data.get("tasks", ()),
+                                                                   f"{where}.tasks"))
+        settings = tuple(_name(s, f"{where}.settings") for s in _sequence(data.get("settings", ()),
+                                                                          f"{where}.settings"))
+        if bool(tasks) != bool(settings):
+            raise ValueError(f"{where}.tasks={list(tasks)} and {where}.settings={list(settings)}: "
+                             "learning curves need both (or neither, for a transfer-only suite)")
+        transfers = tuple(
+            TransferSpec.from_dict(t, f"{where}.transfers[{i}]")
+            for i, t in enumerate(_sequence(data.get("transfers", ()), f"{where}.transfers"))
+        )
+        names = [t.name for t in transfers]
+        if len(set(names)) != len(names):
+            raise ValueError(f"{where}.transfers: names must be unique, got {names}")
+        if not tasks and not transfers:
+            raise ValueError(f"{where}: neither learning curves (tasks x settings) nor transfers; "
+                             "the suite would run nothing")
+        return cls(
+            name=_name(data["name"], f"{where}.name"),
+            algorithms=algorithms,
+            seeds=tuple(seeds),
+            frames=_positive_int(data["frames"], f"{where}.frames"),
+            tasks=tasks,
+            settings=settings,
+            transfers=transfers,
+            transfer_frames=_positive_int(data.get("transfer_frames", 50_000),
+                                          f"{where}.transfer_frames"),
+            overrides=_overrides(data.get("overrides", ()), f"{where}.overrides",
+                                 reserved=GRID_KEYS | {"algo"}),
+            description=str(data.get("description", "")),
+        )
+
+
+@dataclass(frozen=True)
+class SuiteConfig:
+    """How ``aac-rl suite`` runs a spec (the top-level keys of ``configs/suite.yaml``)."""
+
+    output_dir: str
+    jobs: int = 1
+    """Runs in flight at once (local worker processes, or Ray tasks)."""
+    backend: str = "local"
+    """``local`` (a process pool on this machine) or ``ray`` (a Ray cluster)."""
+    ray_address: str | None = None
+    """``ray.init(address=...)``: ``auto`` joins a running cluster, null starts a local one."""
+    threads_per_job: int = 1
+    """Torch intra-op threads per run; runs, not threads, are the unit of parallelism."""
+    dry_run: bool = False
+    """List the planned runs and their state (new / resume / done), run nothing."""
+
+    BACKENDS = ("local", "ray")
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.output_dir, str) or not self.output_dir:
+            raise ValueError(f"output_dir must be a folder path, got {self.output_dir!r}")
+        _positive_int(self.jobs, "jobs")
+        _positive_int(self.threads_per_job, "threads_per_job")
+        if self.backend not in self.BACKENDS:
+            raise ValueError(f"backend={self.backend!r} is invalid; allowed: {self.BACKENDS}")
+
+
+def _require_keys(data: Any, required: set[str], where: str,
+                  optional: frozenset[str] | set[str] = frozenset()) -> None:
+    if not isinstance(data, Mapping):
+        raise ValueError(f"{where} must be a mapping, got {data!r}")
+    missing = sorted(required - set(data))
+    unknown = sorted(set(data) - required - set(optional))
+    if missing:
+        raise ValueError(f"{where} is missing key(s) {missing}")
+    if unknown:
+        raise ValueError(f"unknown key(s) {unknown} in {where}; "
+                         f"valid keys: {sorted(required | set(optional))}")
+
+
+def _name(value: Any, where: str) -> str:
+    if not isinstance(value, str) or not _NAME.match(value):
+        raise ValueError(f"{where}={value!r} is invalid; allowed: a name of letters, digits, "
+                         "'_', '.', '-' (it becomes a folder name)")
+    return value
+
+
+def _sequence(value: Any, where: str) -> list[Any]:
+    if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+        raise ValueError(f"{where} must be a list, got {value!r}")
+    return list(value)
+
+
+def override_key(override: str) -> str:
+    """``+algo.tau=0.01`` -> ``algo.tau``: the config key a Hydra override sets."""
+    return override.split("=", 1)[0].lstrip("+~")
+
+
+def _overrides(value: Any, where: str, reserved: frozenset[str]) -> tuple[str, ...]:
+    items = _sequence(value, where)
+    for item in items:
+        if not isinstance(item, str) or "=" not in item:
+            raise ValueError(f"{where}: {item!r} is not a key=value override")
+        if override_key(item) in reserved:
+            raise ValueError(f"{where}: {item!r} sets {override_key(item)!r}, which the suite "
+                             f"sets per run; reserved keys: {sorted(reserved)}")
+    return tuple(items)
+
+
+def _positive_int(value: Any, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ValueError(f"{where}={value!r} is invalid; allowed: an int >= 1")
+    return value

@@ -1,0 +1,106 @@
+"""The results table: one row per algorithm (and transfer mode), as markdown.
+
+Columns, over the seeds of a row:
+
+- final success rate and return: each seed's mean over its last ``final_window`` evaluations,
+  then mean ± std over seeds;
+- frames to reach the success threshold (sample efficiency): mean ± std over the seeds that
+  reach it, with how many did;
+- spread of the return over the last evaluations (stability): the std of all last-window
+  returns of all seeds together, so a run that oscillates and seeds that disagree both widen it;
+- interquartile mean of the last-window return and success rate, each with its percentile
+  bootstrap confidence interval over seeds.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from aac_rl.experiments.results import Curves
+from aac_rl.experiments.stats import (
+    bootstrap_ci,
+    frames_to_threshold,
+    interquartile_mean,
+    last_window,
+)
+
+SUCCESS = "eval/success_rate"
+RETURN = "eval/mean_return"
+
+
+@dataclass(frozen=True)
+class TableOptions:
+    success_threshold: float = 0.8
+    """Success rate that counts as "solved" for the sample-efficiency column."""
+    final_window: int = 5
+    """Last evaluations per seed that make up its final score."""
+    bootstrap_resamples: int = 2000
+    confidence: float = 0.95
+    seed: int = 0
+    """Seed of the bootstrap, so the table is reproducible."""
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.success_threshold <= 1.0:
+            raise ValueError(f"success_threshold={self.success_threshold!r} is invalid; "
+                             "allowed: (0, 1]")
+        for name in ("final_window", "bootstrap_resamples"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name}={value!r} is invalid; allowed: an int >= 1")
+        if not 0.0 < self.confidence < 1.0:
+            raise ValueError(f"confidence={self.confidence!r} is invalid; allowed: (0, 1)")
+
+
+def columns(options: TableOptions) -> list[str]:
+    level = f"{100 * options.confidence:g}%"
+    return [
+        "run", "seeds", "frames", "final success", "final return",
+        f"frames to {100 * options.success_threshold:g}% success",
+        "return spread (last evals)", f"IQM return [{level} CI]", f"IQM success [{level} CI]",
+    ]
+
+
+def table_row(label: str, curves: Curves, options: TableOptions, *, efficiency: bool = True
+              ) -> list[str]:
+    """The row of one group of runs; ``efficiency=False`` for a test (no learning curve)."""
+    success = last_window(curves[SUCCESS], options.final_window)
+    returns = last_window(curves[RETURN], options.final_window)
+    seeds = len(curves.seeds)
+    if efficiency:
+        reached = frames_to_threshold(curves.frames, curves[SUCCESS], options.success_threshold)
+        hits = reached[~np.isnan(reached)]
+        to_threshold = (f"{_mean_std(hits, '.3g')} ({hits.size}/{seeds})" if hits.size
+                        else f"not reached (0/{seeds})")
+    else:
+        to_threshold = "n/a (test)"
+    finished = "" if curves.finished == seeds else f" ({curves.finished} finished)"
+    return [
+        label,
+        f"{seeds}{finished}",
+        f"{curves.frames[-1]:.0f}",
+        _mean_std(success.mean(axis=1), ".2f"),
+        _mean_std(returns.mean(axis=1), ".2f"),
+        to_threshold,
+        f"{returns.std():.2f}",
+        _iqm(returns, options),
+        _iqm(success, options),
+    ]
+
+
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _mean_std(values: np.ndarray, fmt: str) -> str:
+    return f"{np.mean(values):{fmt}} ± {np.std(values):{fmt}}"
+
+
+def _iqm(scores: np.ndarray, options: TableOptions) -> str:
+    low, high = bootstrap_ci(scores, interquartile_mean, resamples=options.bootstrap_resamples,
+                             confidence=options.confidence, seed=options.seed)
+    return f"{interquartile_mean(scores):.2f} [{low:.2f}, {high:.2f}]"

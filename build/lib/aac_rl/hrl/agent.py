@@ -1,0 +1,258 @@
+"""The adInfoHRL agent: networks, losses, optimisers, target updater and the three schedules.
+
+Schedules (DESIGN.md §3, official code):
+
+* every replay sample: one critic step (:meth:`AdInfoHRLAgent.update`);
+* every ``policy_delay`` critic steps: one option-policy step and a soft update of the target
+  heads and critics;
+* every ``option_update_every`` collected frames (:meth:`AdInfoHRLAgent.observe`):
+  ``option_update_iters`` option-network steps on the on-policy buffer of the frames collected
+  since the last one, then the buffer is cleared.
+
+The behaviour density that weights the option-network loss is the gating probability of the
+acting option (at its selection step) times the Gaussian exploration density of the action;
+frames collected before ``init_random_frames`` (uniform random actions) get density 1, as in
+the official code. The advantages of the on-policy buffer are computed once per option-network
+training, not once per iteration as the official code does: the target networks do not change
+during that training, so only the draw of the target smoothing noise and next option differs.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from tensordict.nn import TensorDictModuleBase, TensorDictSequential
+from torch.distributions import Normal
+from torchrl.data import Bounded, LazyTensorStorage, ReplayBuffer
+from torchrl.envs import EnvBase, Transform
+from torchrl.modules import AdditiveGaussianModule
+from torchrl.objectives import SoftUpdate
+
+from aac_rl.agents.builders import make_adam
+from aac_rl.agents.networks import make_actor, make_critic
+from aac_rl.hrl.config import AdInfoHRLConfig
+from aac_rl.hrl.loss import AdInfoHRLLoss
+from aac_rl.hrl.option_actor import (
+    OPTION_ACTION_KEY,
+    OPTION_KEY,
+    OPTION_LOGITS_KEY,
+    OptionActor,
+)
+from aac_rl.hrl.option_network import OptionNetwork
+
+OBSERVATION_KEY = "observation"
+ACTION_KEY = "action"
+
+
+class AdInfoHRLAgent:
+    """Implements :class:`aac_rl.agents.base.Agent`; build it with :func:`make_adinfohrl_agent`."""
+
+    policy: TensorDictModuleBase
+    exploration_policy: TensorDictModuleBase
+
+    def __init__(
+        self,
+        config: AdInfoHRLConfig,
+        loss: AdInfoHRLLoss,
+        action_spec: Bounded,
+        device: torch.device,
+    ) -> None:
+        self.config = config
+        self.loss = loss
+        self.device = device
+        self.target_updater = SoftUpdate(loss, tau=config.tau)
+
+        def option_actor(deterministic: bool) -> OptionActor:
+            return OptionActor(
+                loss.actor_network,
+                loss.actor_network_params,
+                loss.target_actor_network_params,
+                loss.qvalue_network,
+                loss.target_qvalue_network_params,
+                hold_steps=config.option_hold_steps,
+                deterministic=deterministic,
+                observation_key=OBSERVATION_KEY,
+                action_key=ACTION_KEY,
+            )
+
+        self.policy = option_actor(deterministic=True)
+        self.exploration_policy = TensorDictSequential(
+            option_actor(deterministic=False),
+            AdditiveGaussianModule(
+                action_spec,
+                sigma_init=config.exploration_noise,
+                sigma_end=config.exploration_noise,
+                action_key=ACTION_KEY,
+                device=device,
+            ),
+        )
+        self.critic_optimizer = make_adam(loss.qvalue_network_params.parameters(), config.critic_lr)
+        self.actor_optimizer = make_adam(loss.actor_network_params.parameters(), config.actor_lr)
+        self.option_optimizer = make_adam(loss.option_network.parameters(), config.option_lr)
+        self.option_buffer = ReplayBuffer(
+            storage=LazyTensorStorage(config.option_update_every, device=device)
+        )
+        self.frames = 0
+        """Environment frames seen by :meth:`observe`."""
+        self.updates = 0
+        """Critic steps taken by :meth:`update`."""
+        self.option_updates = 0
+        """Option-network trainings run."""
+        self.last_option_metrics: TensorDictBase | None = None
+        """Metrics of the last option-network step, for logging."""
+
+    def env_transforms(self) -> list[Transform]:
+        """Transforms the collector's and the evaluator's envs need: the option-state primer."""
+        return [self.policy.make_tensordict_primer()]
+
+    # ------------------------------------------------------------------ collection
+    @torch.no_grad()
+    def behaviour_log_prob(self, batch: TensorDictBase, random: bool) -> torch.Tensor:
+        """log p_behaviour(a | s): gating log-prob of the acting option + Gaussian log-density."""
+        if random:
+            return torch.zeros(batch.shape, device=self.device)
+        option = batch.get(OPTION_KEY)
+        gating = batch.get(OPTION_LOGITS_KEY).log_softmax(-1)
+        gating = gating.gather(-1, option.unsqueeze(-1)).squeeze(-1)
+        noise = Normal(batch.get(OPTION_ACTION_KEY), self.config.exploration_noise)
+        return gating + noise.log_prob(batch.get(ACTION_KEY)).sum(-1)
+
+    def observe(self, batch: TensorDictBase) -> None:
+        """Stores the batch in the on-policy buffer; trains the option network when it is due."""
+        batch = batch.reshape(-1)
+        random = self.frames < self.config.init_random_frames
+        transitions = batch.select(
+            OBSERVATION_KEY,
+            ACTION_KEY,
+            ("next", OBSERVATION_KEY),
+            ("next", "reward"),
+            ("next", "done"),
+            ("next", "terminated"),
+        ).to(self.device)
+        transitions.set(
+            self.loss.tensor_keys.behaviour_log_prob,
+            self.behaviour_log_prob(batch.to(self.device), random),
+        )
+        self.option_buffer.extend(transitions)
+        self.frames += batch.numel()
+        if self.frames >= (self.option_updates + 1) * self.config.option_update_every:
+            self._train_option_network()
+
+    def _train_option_network(self) -> None:
+        data = self.loss.add_advantage(self.option_buffer[:])
+        for _ in range(self.config.option_update_iters):
+            index = torch.randint(len(data), (self.config.option_batch_size,), device=self.device)
+            loss, metadata = self.loss.option_loss(data[index])
+            self.option_optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            self.option_optimizer.step()
+        self.last_option_metrics = TensorDict(loss_option=loss.detach(), **metadata)
+        self.option_buffer.empty()
+        self.option_updates += 1
+
+    # ------------------------------------------------------------------ learning
+    def update(self, sample: TensorDictBase) -> TensorDictBase:
+        """One critic step; every ``policy_delay``-th call also an option-policy step and a soft
+        target update.
+
+        Returns ``loss_qvalue`` always, ``loss_actor`` and ``option_fraction`` (share of the
+        sample assigned to each option) on the calls that step the option policies.
+        """
+        sample = sample.to(self.device)
+        loss_qvalue, _ = self.loss.value_loss(sample)
+        self.critic_optimizer.zero_grad(set_to_none=True)
+        loss_qvalue.backward()
+        self.critic_optimizer.step()
+        self.updates += 1
+        metrics = TensorDict(loss_qvalue=loss_qvalue.detach())
+        if self.updates % self.config.policy_delay == 0:
+            loss_actor, metadata = self.loss.actor_loss(sample)
+            self.actor_optimizer.zero_grad(set_to_none=True)
+            loss_actor.backward()
+            self.actor_optimizer.step()
+            self.target_updater.step()
+            metrics.update(loss_actor=loss_actor.detach(), **metadata)
+        return metrics
+
+    # ------------------------------------------------------------------ checkpoints
+    def state_dict(self) -> dict[str, Any]:
+        """Networks and targets, optimisers, the on-policy buffer and the schedule counters."""
+        return {
+            "config": self.config.to_dict(),
+            "loss": self.loss.state_dict(),
+            "critic_optimizer": self.critic_optimizer.state_dict(),
+            "actor_optimizer": self.actor_optimizer.state_dict(),
+            "option_optimizer": self.option_optimizer.state_dict(),
+            "option_buffer": self.option_buffer.state_dict(),
+            "frames": self.frames,
+            "updates": self.updates,
+            "option_updates": self.option_updates,
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        saved = AdInfoHRLConfig.from_dict(state["config"])
+        if saved.num_options != self.config.num_options:
+            raise ValueError(
+                f"checkpoint has num_options={saved.num_options}, this agent "
+                f"{self.config.num_options}"
+            )
+        self.loss.load_state_dict(state["loss"])
+        self.critic_optimizer.load_state_dict(state["critic_optimizer"])
+        self.actor_optimizer.load_state_dict(state["actor_optimizer"])
+        self.option_optimizer.load_state_dict(state["option_optimizer"])
+        self.option_buffer.load_state_dict(state["option_buffer"])
+        self.frames = state["frames"]
+        self.updates = state["updates"]
+        self.option_updates = state["option_updates"]
+
+
+def make_adinfohrl_loss(
+    config: AdInfoHRLConfig, observation_dim: int, action_spec: Bounded
+) -> AdInfoHRLLoss:
+    """The loss with O independently initialised heads, twin critics and the option network."""
+    action_dim = action_spec.shape[-1]
+    heads = [
+        make_actor(observation_dim, action_spec, config.hidden_sizes)
+        for _ in range(config.num_options)
+    ]
+    critics = [
+        make_critic(observation_dim, action_dim, config.hidden_sizes) for _ in range(2)
+    ]
+    option_network = OptionNetwork(
+        observation_dim, action_dim, config.num_options, config.option_hidden_sizes
+    )
+    loss = AdInfoHRLLoss(
+        heads,
+        critics,
+        option_network,
+        action_spec=action_spec,
+        policy_noise=config.policy_noise,
+        noise_clip=config.noise_clip,
+        info_coef=config.info_coef,
+        c_ent=config.c_ent,
+        c_reg=config.c_reg,
+        perturbation=config.perturbation,
+        objective=config.objective,
+    )
+    loss.make_value_estimator(gamma=config.gamma)
+    return loss
+
+
+def make_adinfohrl_agent(
+    config: AdInfoHRLConfig, env: EnvBase, device: torch.device | str = "cpu"
+) -> AdInfoHRLAgent:
+    """The adInfoHRL agent for ``env``'s flat ``observation`` vector and bounded ``action``."""
+    device = torch.device(device)
+    observation_spec = env.observation_spec.get(OBSERVATION_KEY, None)
+    if observation_spec is None or len(observation_spec.shape) == 0:
+        raise ValueError(
+            f"env must expose a flat '{OBSERVATION_KEY}' vector; its observation keys are "
+            f"{list(env.observation_spec.keys())}"
+        )
+    action_spec = env.action_spec
+    if not isinstance(action_spec, Bounded):
+        raise ValueError(f"env's action_spec must be Bounded, got {type(action_spec).__name__}")
+    loss = make_adinfohrl_loss(config, observation_spec.shape[-1], action_spec)
+    return AdInfoHRLAgent(config, loss.to(device), action_spec.to(device), device)

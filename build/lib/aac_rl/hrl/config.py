@@ -1,0 +1,133 @@
+"""Every hyperparameter of adInfoHRL (DESIGN.md §3), defaulting to the paper / its official code.
+
+One typed dataclass so that the Hydra ``algo`` group, the trainer and the tests share a single
+source of truth; it validates itself on construction so that a bad value fails before any
+network is built or any frame collected.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any, Literal, get_args
+
+from aac_rl.validation import (
+    check_choice,
+    check_int,
+    check_layer_sizes,
+    check_range,
+    from_mapping,
+)
+
+Objective = Literal["paper", "authors_code"]
+OBJECTIVES: tuple[str, ...] = get_args(Objective)
+_HIDDEN_SIZES_FIELDS: tuple[str, ...] = ("hidden_sizes", "option_hidden_sizes")
+_POSITIVE_INT_FIELDS: tuple[str, ...] = (
+    "batch_size",
+    "policy_delay",
+    "option_hold_steps",
+    "option_update_every",
+    "option_update_iters",
+    "option_batch_size",
+)
+_NON_NEGATIVE_FLOAT_FIELDS: tuple[str, ...] = (
+    "exploration_noise",
+    "policy_noise",
+    "noise_clip",
+    "info_coef",
+    "c_ent",
+    "c_reg",
+    "perturbation",
+)
+
+
+@dataclass
+class AdInfoHRLConfig:
+    """adInfoHRL (Osa, Tangkaratt & Sugiyama, ICLR 2019) on top of TD3."""
+
+    algo: Literal["adinfohrl"] = "adinfohrl"
+    """Fixed tag read by the trainer's ``algo`` config group."""
+
+    num_options: int = 4
+    """Number O of option policies (the paper compares 2, 4 and 6)."""
+    hidden_sizes: tuple[int, ...] = (400, 300)
+    """Hidden widths of each option policy and of each of the two critics shared by all options
+    (the same key as the actor-critic agents' config)."""
+    option_hidden_sizes: tuple[int, ...] = (400, 300)
+    """Encoder widths of the option network p(o|s,a); the decoder mirrors them."""
+
+    actor_lr: float = 1e-3
+    critic_lr: float = 1e-3
+    option_lr: float = 1e-3
+    batch_size: int = 100
+    """Replay minibatch of one critic / option-policy step (the trainer samples it)."""
+    gamma: float = 0.99
+    tau: float = 0.005
+    """Polyak rate of the target option policies and target critics."""
+
+    exploration_noise: float = 0.2
+    """Std of the Gaussian noise added to the acting option's action during collection."""
+    policy_noise: float = 0.2
+    """Std of TD3's target-policy smoothing noise."""
+    noise_clip: float = 0.5
+    """Clip of the target smoothing noise (the official code uses 0.5)."""
+    policy_delay: int = 2
+    """Critic steps per option-policy step and target update."""
+    option_hold_steps: int = 3
+    """Environment steps an option is held before the gating re-selects one."""
+    init_random_frames: int = 10_000
+    """Frames collected with uniformly random actions before the policy acts."""
+
+    option_update_every: int = 5000
+    """Frames between two option-network trainings (and the size of its on-policy buffer)."""
+    option_update_iters: int = 4000
+    """Gradient steps of one option-network training."""
+    option_batch_size: int = 50
+    """Minibatch of one option-network gradient step."""
+    info_coef: float = 0.1
+    """λ: weight of the advantage-weighted information term."""
+    c_ent: float = 4.0
+    """Weight of the marginal option entropy inside the information term."""
+    c_reg: float = 1.0
+    """Weight of the perturbation-consistency KL term."""
+    perturbation: float = 0.04
+    """Relative scale ε of the input perturbation: x + ε·|x|·N(0, 1)."""
+    objective: Objective = "paper"
+    """``"paper"`` maximises the weighted mutual information (batch means throughout);
+    ``"authors_code"`` reproduces the official code as written (opposite sign of the
+    information term, batch sums for the conditional entropy and the KL term)."""
+
+    def __post_init__(self) -> None:
+        for name in _HIDDEN_SIZES_FIELDS:  # lists from YAML / Hydra become tuples
+            value = getattr(self, name)
+            if isinstance(value, Iterable) and not isinstance(value, str):
+                setattr(self, name, tuple(value))
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first field outside its allowed range."""
+        check_choice("algo", self.algo, ("adinfohrl",))
+        check_choice("objective", self.objective, OBJECTIVES)
+        check_int("num_options", self.num_options, minimum=2)
+        for name in _POSITIVE_INT_FIELDS:
+            check_int(name, getattr(self, name), minimum=1)
+        check_int("init_random_frames", self.init_random_frames, minimum=0)
+        for name in _HIDDEN_SIZES_FIELDS:
+            check_layer_sizes(name, getattr(self, name))
+        for name in ("actor_lr", "critic_lr", "option_lr"):
+            check_range(name, getattr(self, name), 0.0, low_open=True)
+        check_range("gamma", self.gamma, 0.0, 1.0)
+        check_range("tau", self.tau, 0.0, 1.0, low_open=True)
+        for name in _NON_NEGATIVE_FLOAT_FIELDS:
+            check_range(name, getattr(self, name), 0.0)
+
+    @classmethod
+    def from_dict(cls, mapping: Mapping[str, Any]) -> AdInfoHRLConfig:
+        """Build from a plain mapping (e.g. a Hydra config); unknown keys are an error."""
+        return from_mapping(cls, mapping)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The init fields as a plain dict (round-trips through ``from_dict``)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+

@@ -1,0 +1,108 @@
+"""Checkpoints that survive a kill at any moment.
+
+A run folder holds ``checkpoint.pt`` (agent, counters, RNG states, logger state) and, when the
+replay buffer is saved, a ``buffer-<frames>/`` folder named by the checkpoint that owns it.
+Everything is written beside its final name and moved into place with an atomic rename, the
+checkpoint last; older buffer folders are deleted only after that. So whatever instant a run is
+killed at, the folder holds one complete, consistent checkpoint.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torchrl.data import ReplayBuffer
+
+CHECKPOINT_NAME = "checkpoint.pt"
+
+
+@dataclass
+class Progress:
+    """The trainer's counters."""
+
+    frames: int = 0
+    updates: int = 0
+    segments: int = 0
+    next_eval: int = 0
+
+
+def checkpoint_path(path: str | os.PathLike) -> Path:
+    """Accept a run folder or a checkpoint file."""
+    path = Path(path)
+    resolved = path / CHECKPOINT_NAME if path.is_dir() else path
+    if not resolved.is_file():
+        raise FileNotFoundError(f"no checkpoint at {resolved}")
+    return resolved
+
+
+def save_checkpoint(
+    run_dir: Path,
+    *,
+    agent_state: dict[str, Any],
+    progress: Progress,
+    logger_state: dict[str, Any] | None,
+    replay_buffer: ReplayBuffer | None,
+) -> Path:
+    buffer_dir = None
+    if replay_buffer is not None:
+        buffer_dir = f"buffer-{progress.frames}"
+        _replace_dir(run_dir / buffer_dir, replay_buffer.dumps)
+    state = {
+        "agent": agent_state,
+        "progress": vars(progress).copy(),
+        "rng": _rng_state(),
+        "logger": logger_state,
+        "buffer_dir": buffer_dir,
+    }
+    target = run_dir / CHECKPOINT_NAME
+    tmp = target.with_suffix(".tmp")
+    torch.save(state, tmp)
+    os.replace(tmp, target)
+    for stale in run_dir.glob("buffer-*"):
+        if stale.name != buffer_dir:
+            shutil.rmtree(stale, ignore_errors=True)
+    return target
+
+
+def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
+    return torch.load(checkpoint_path(path), weights_only=False)
+
+
+def restore_replay_buffer(
+    run_dir: Path, state: dict[str, Any], replay_buffer: ReplayBuffer
+) -> bool:
+    """Load the buffer saved with ``state``; False when the checkpoint has none."""
+    if state.get("buffer_dir") is None:
+        return False
+    replay_buffer.loads(run_dir / state["buffer_dir"])
+    return True
+
+
+def restore_rng(state: dict[str, Any]) -> None:
+    rng = state["rng"]
+    torch.set_rng_state(rng["torch"])
+    np.random.set_state(rng["numpy"])
+    random.setstate(rng["python"])
+
+
+def _rng_state() -> dict[str, Any]:
+    return {
+        "torch": torch.get_rng_state(),
+        "numpy": np.random.get_state(),
+        "python": random.getstate(),
+    }
+
+
+def _replace_dir(target: Path, write) -> None:
+    tmp = target.with_name(target.name + ".tmp")
+    shutil.rmtree(tmp, ignore_errors=True)
+    write(tmp)
+    shutil.rmtree(target, ignore_errors=True)
+    os.replace(tmp, target)

@@ -1,0 +1,191 @@
+"""From Hydra configuration to one validated description of a run.
+
+The YAML files in ``configs/`` choose presets (``algo=aac``, ``env=dual``, ``setting=f10_c1``);
+the full set of keys of each group comes from the typed dataclasses of the package itself
+(``PegInHoleConfig``, ``RandomizationConfig``, ``ActorCriticConfig``, ``AdInfoHRLConfig``,
+``RunConfig``), registered here as Hydra base nodes. So every default has one home, Hydra's
+struct mode rejects unknown keys by name, and the dataclasses' own validation names the field
+and the allowed range — all before an environment or a network is built.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from hydra import compose, initialize_config_dir
+from hydra.core.config_store import ConfigStore
+from hydra.core.global_hydra import GlobalHydra
+from omegaconf import DictConfig, OmegaConf
+
+from aac_rl.agents import ActorCriticConfig
+from aac_rl.envs import PAPER_SETTINGS, PegInHoleConfig, RandomizationConfig
+from aac_rl.hrl import AdInfoHRLConfig
+from aac_rl.validation import check_choice, check_int, check_range, from_mapping
+
+AlgorithmConfig = ActorCriticConfig | AdInfoHRLConfig
+
+LOGGER_BACKENDS = ("csv", "wandb", "tensorboard", "none")
+
+
+@dataclass
+class RunConfig:
+    """Run-level settings (the top-level keys of ``configs/train.yaml``)."""
+
+    seed: int = 0
+    total_frames: int = 100_000
+    """Environment frames collected in the whole run (paper: 1e5)."""
+    frames_per_batch: int = 10
+    """Frames the collector gathers between two rounds of updates."""
+    utd_ratio: float = 1.0
+    """Gradient updates per collected frame (paper: 1)."""
+    buffer_size: int = 1_000_000
+    eval_every: int = 1_000
+    """Evaluate the deterministic policy every this many frames (paper: 1e3)."""
+    eval_episodes: int = 10
+    checkpoint_every: int = 10_000
+    """Checkpoint every this many frames (and at the end). Each checkpoint also ends the
+    training episode in flight, so that a resumed run is identical to an uninterrupted one."""
+    save_replay_buffer: bool = True
+    """Store the replay buffer with each checkpoint: needed for an exact resume."""
+    init_from: str | None = None
+    """Checkpoint (file or run folder) whose agent is re-trained here (transfer learning); such a
+    run starts learning at once, without the algorithm's random start frames."""
+    output_dir: str = "runs/default"
+    device: str = "cpu"
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        check_int("seed", self.seed, 0)
+        for name in ("total_frames", "frames_per_batch", "buffer_size", "eval_every"):
+            check_int(name, getattr(self, name), 1)
+        check_int("eval_episodes", self.eval_episodes, 0)
+        check_range("utd_ratio", self.utd_ratio, 0.0, low_open=True)
+        check_int("checkpoint_every", self.checkpoint_every, 1)
+        if self.checkpoint_every % self.frames_per_batch:
+            raise ValueError(
+                f"checkpoint_every={self.checkpoint_every} is invalid; allowed: a multiple of "
+                f"frames_per_batch ({self.frames_per_batch})"
+            )
+        for name in ("save_replay_buffer", "progress"):
+            check_choice(name, getattr(self, name), (False, True))
+        for name in ("output_dir", "device", "init_from"):
+            value = getattr(self, name)
+            if not (isinstance(value, str) and value or value is None and name == "init_from"):
+                raise ValueError(f"{name}={value!r} is invalid; allowed: a non-empty string")
+
+
+@dataclass
+class LoggerConfig:
+    backend: str = "csv"
+    """One of csv, wandb, tensorboard, none. Metrics also always go to ``metrics.jsonl``."""
+    project: str = "aac_rl"
+    mode: str = "offline"
+    """wandb mode; offline by default so a run never waits for a login or a network."""
+
+    def __post_init__(self) -> None:
+        check_choice("logger.backend", self.backend, LOGGER_BACKENDS)
+        check_choice("logger.mode", self.mode, ("offline", "online", "disabled"))
+
+
+@dataclass
+class Experiment:
+    """Everything one training run needs, validated."""
+
+    run: RunConfig
+    env: PegInHoleConfig
+    randomization: RandomizationConfig | None
+    algo: AlgorithmConfig
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+
+    @classmethod
+    def from_config(cls, cfg: DictConfig | Mapping[str, Any]) -> Experiment:
+        data = _as_dict(cfg)
+        env = dict(data.pop("env"))
+        randomization = env.pop("randomization", None) or {}
+        randomization = {k: v for k, v in randomization.items() if v is not None}
+        algo = data.pop("algo")
+        logger = data.pop("logger")
+        data.pop("resume", None)
+        return cls(
+            run=from_mapping(RunConfig, data),
+            env=PegInHoleConfig.from_dict(env),
+            randomization=RandomizationConfig.from_dict(randomization) if randomization else None,
+            algo=algorithm_config_from_dict(algo),
+            logger=from_mapping(LoggerConfig, logger),
+        )
+
+
+    def to_config(self) -> DictConfig:
+        """The inverse of :meth:`from_config`: what a run folder's ``config.yaml`` holds."""
+        env = _plain(self.env)
+        env["randomization"] = _plain(self.randomization or RandomizationConfig())
+        return OmegaConf.create(
+            {**_plain(self.run), "env": env, "algo": _plain(self.algo),
+             "logger": _plain(self.logger), "resume": None}
+        )
+
+
+def algorithm_config_from_dict(data: Mapping[str, Any]) -> AlgorithmConfig:
+    """Pick the algorithm family from the ``algo`` key and validate the rest through it."""
+    name = data.get("algo")
+    if name == "adinfohrl":
+        return AdInfoHRLConfig.from_dict(data)
+    if name in ("ddpg", "td3", "aac"):
+        return ActorCriticConfig.from_dict(data)
+    raise ValueError(f"algo.algo={name!r} is not one of ('ddpg', 'td3', 'aac', 'adinfohrl')")
+
+
+def config_dir() -> Path:
+    """The ``configs/`` folder (``aac_rl/configs`` links to it, so installs carry it)."""
+    return Path(str(resources.files("aac_rl") / "configs"))
+
+
+def register_base_configs() -> None:
+    """Register the dataclass defaults as the Hydra base node of each config group."""
+    store = ConfigStore.instance()
+    env_defaults = _plain(PegInHoleConfig())
+    env_defaults["randomization"] = _plain(RandomizationConfig())
+    store.store(group="env", name="_base", node=env_defaults)
+    store.store(group="algo", name="_actor_critic", node=_plain(ActorCriticConfig(algo="aac")))
+    store.store(group="algo", name="_adinfohrl", node=_plain(AdInfoHRLConfig()))
+    store.store(name="_run", node=_plain(RunConfig()))
+    store.store(group="logger", name="_base", node=_plain(LoggerConfig()))
+    for name, (friction, clearance_mm) in PAPER_SETTINGS.items():
+        store.store(
+            group="setting",
+            name=name,
+            node={"friction": friction, "clearance_mm": clearance_mm},
+            package="env",
+        )
+
+
+def load_config(config_name: str, overrides: Sequence[str] = ()) -> DictConfig:
+    """Compose ``configs/<config_name>.yaml`` with command-line style ``key=value`` overrides."""
+    register_base_configs()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(config_dir()), version_base=None):
+        return compose(config_name=config_name, overrides=list(overrides))
+
+
+def _plain(config: Any) -> dict[str, Any]:
+    """A dataclass as plain YAML-able values (tuples become lists)."""
+    return OmegaConf.to_container(OmegaConf.create(_tuples_to_lists(dataclasses.asdict(config))))
+
+
+def _tuples_to_lists(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _tuples_to_lists(v) for k, v in value.items()}
+    if isinstance(value, (tuple, list)):
+        return [_tuples_to_lists(v) for v in value]
+    return value
+
+
+def _as_dict(cfg: DictConfig | Mapping[str, Any]) -> dict[str, Any]:
+    if isinstance(cfg, DictConfig):
+        return OmegaConf.to_container(cfg, resolve=True)
+    return {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in cfg.items()}

@@ -1,0 +1,77 @@
+"""``aac-rl evaluate``: a trained policy on any env configuration (the paper's "tested").
+
+The agent is rebuilt from the algorithm config saved with the run, its weights loaded from the
+checkpoint, and its deterministic policy evaluated with the same protocol as during training.
+The observation is the same 12-D state whatever the number of pegs, so a single-peg policy can
+be tested on the dual or triple task.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import imageio.v2 as imageio
+import torch
+from omegaconf import DictConfig, OmegaConf
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+from aac_rl.envs import PegInHoleConfig, RandomizationConfig
+from aac_rl.train.builders import make_agent, make_agent_env
+from aac_rl.train.checkpoint import checkpoint_path, load_checkpoint
+from aac_rl.train.config import Experiment
+from aac_rl.train.evaluation import evaluate
+
+
+def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
+    checkpoint = checkpoint_path(cfg.checkpoint)
+    run_dir = checkpoint.parent
+    trained = Experiment.from_config(OmegaConf.load(run_dir / "config.yaml"))
+    if use_run_env:
+        env_config, randomization = trained.env, trained.randomization
+    else:
+        env = OmegaConf.to_container(cfg.env, resolve=True)
+        ranges = {k: v for k, v in env.pop("randomization").items() if v is not None}
+        env_config = PegInHoleConfig.from_dict(env)
+        randomization = RandomizationConfig.from_dict(ranges) if ranges else None
+
+    spec_env = make_agent_env(env_config, randomization, None, seed=cfg.seed)
+    agent = make_agent(trained.algo, spec_env)
+    spec_env.close()
+    agent.load_state_dict(load_checkpoint(checkpoint)["agent"])
+    env = make_agent_env(env_config, randomization, agent, seed=cfg.seed)
+    result = evaluate(
+        env, agent.policy, episodes=cfg.episodes, seed=cfg.seed, max_steps=env_config.episode_steps
+    )
+    setting = f"{env_config.n_pegs}peg_f{env_config.friction}_c{env_config.clearance_mm}"
+    metrics = {
+        "checkpoint": str(checkpoint),
+        "n_pegs": env_config.n_pegs,
+        "friction": env_config.friction,
+        "clearance_mm": env_config.clearance_mm,
+        **result.as_metrics(),
+    }
+    output = Path(cfg.output) if cfg.output else run_dir / f"evaluate_{setting}.json"
+    output.write_text(json.dumps(metrics, indent=2))
+    if cfg.video:
+        metrics["video"] = str(
+            record_video(env, agent.policy, output.with_suffix(".mp4"), env_config.episode_steps)
+        )
+    env.close()
+    return metrics
+
+
+@torch.no_grad()
+def record_video(env, policy, path: Path, max_steps: int, fps: int = 25) -> Path:
+    """One deterministic episode, rendered with the env's EGL renderer, as an mp4."""
+    frames = []
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        td = env.reset()
+        for _ in range(max_steps):
+            frames.append(env.render())
+            td = env.step(policy(td))
+            if td["next", "done"].any():
+                break
+            td = td["next"]
+    imageio.mimsave(path, frames, fps=fps)
+    return path
