@@ -2,6 +2,7 @@
 
 import json
 
+import imageio.v2 as imageio
 import torch
 
 from aac_rl.train.checkpoint import load_checkpoint
@@ -28,12 +29,15 @@ def test_single_peg_policy_is_tested_and_retrained_on_the_dual_task(tiny_overrid
     source = tmp_path / "source"
 
     cfg = load_config(
-        "evaluate", [f"checkpoint={source}", "env=dual", "env.episode_steps=40", "episodes=2"]
+        "evaluate",
+        [f"checkpoint={source}", "env=dual", "env.episode_steps=40", "episodes=2", "video=true"],
     )
     metrics = evaluate_checkpoint(cfg, use_run_env=False)
     assert metrics["n_pegs"] == 2 and metrics["eval/episodes"] == 2
     written = json.loads((source / "evaluate_2peg_f0.5_c1.0.json").read_text())
     assert written["eval/success_rate"] == metrics["eval/success_rate"]
+    frames = imageio.mimread(metrics["video"])
+    assert len(frames) >= 1 and frames[0].shape == (240, 320, 3)
 
     # Fewer frames than a batch: no update happens, so the re-trained run must end with
     # exactly the source's policy — proof that it was loaded, not re-initialised.
