@@ -3,8 +3,9 @@
 A self-contained TD3-style loop — ``Collector``, uniform replay buffer, ``AACLoss``,
 ``CriticSnapshotUpdater``, two Adam optimisers — to show that AACLoss drops into any TorchRL
 pipeline where ``TD3Loss`` and ``SoftUpdate`` would go: put those two classes back (without
-the snapshot arguments) and this is TD3. Nothing of aac_rl's trainer is used; the networks are aac_rl's ``make_actor`` /
-``make_critic`` (an MLP with tanh onto the action bounds, and a Q(s, a) MLP).
+the snapshot arguments) and this is TD3. Nothing of aac_rl's trainer is used; the networks
+are aac_rl's ``make_actor`` / ``make_critic`` (an MLP with tanh onto the action bounds, and a
+Q(s, a) MLP).
 
     python examples/aac_dm_control.py                     # cartpole swingup, 50k frames
     python examples/aac_dm_control.py --frames 2000 --random-frames 1000 --eval-every 1000

@@ -12,7 +12,7 @@ from collections.abc import Callable
 from typing import Any
 
 import torch
-from tensordict import TensorDict, TensorDictBase
+from tensordict import NestedKey, TensorDict, TensorDictBase
 from tensordict.nn import TensorDictSequential
 from torchrl.envs import EnvBase, Transform
 from torchrl.modules import AdditiveGaussianModule
@@ -68,6 +68,11 @@ class ActorCriticAgent:
             self._critic_loss, self._actor_loss = loss.loss_value, loss.loss_actor
         else:
             self._critic_loss, self._actor_loss = loss.value_loss, loss.actor_loss
+
+    @property
+    def replay_keys(self) -> list[NestedKey]:
+        """What ``update`` reads from a replay sample: the loss module's ``in_keys``."""
+        return list(self.loss.in_keys)
 
     def env_transforms(self) -> list[Transform]:
         """Per-step state the policy needs from the env: none for these agents."""

@@ -2,15 +2,15 @@
 
 An agent owns its networks, losses, optimisers and target/snapshot updaters. The trainer only
 collects with ``exploration_policy``, evaluates ``policy``, appends ``env_transforms()`` to the
-envs they run in, hands every collected batch to ``observe`` and every replay sample to
-``update``, and checkpoints ``state_dict``.
+envs they run in, hands every collected batch to ``observe``, stores its ``replay_keys`` in the
+replay buffer and hands every replay sample to ``update``, and checkpoints ``state_dict``.
 """
 
 from __future__ import annotations
 
 from typing import Any, Protocol, runtime_checkable
 
-from tensordict import TensorDictBase
+from tensordict import NestedKey, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.envs import Transform
 
@@ -22,6 +22,11 @@ class Agent(Protocol):
 
     exploration_policy: TensorDictModuleBase
     """Policy used by the collector: ``policy`` plus exploration noise."""
+
+    @property
+    def replay_keys(self) -> list[NestedKey]:
+        """The entries ``update`` reads from a replay sample: the trainer stores only these
+        (half the sampling cost of storing every entry the env and the collector write)."""
 
     def env_transforms(self) -> list[Transform]:
         """Transforms the policy needs on its env, e.g. a primer for state carried between steps.

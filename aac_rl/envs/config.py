@@ -177,20 +177,47 @@ class PegInHoleConfig:
             if not isinstance(getattr(self, name), int):
                 raise ValueError(f"{name}={getattr(self, name)!r} must be an integer")
         check_range("hole_diameter_mm", self.hole_diameter_mm, 1.0, 200.0)
-        check_range("clearance_mm", self.clearance_mm, 0.0, self.hole_diameter_mm, low_open=True,
-               high_open=True, hint=" (0 < clearance < hole_diameter_mm)")
+        check_range(
+            "clearance_mm",
+            self.clearance_mm,
+            0.0,
+            self.hole_diameter_mm,
+            low_open=True,
+            high_open=True,
+            hint=" (0 < clearance < hole_diameter_mm)",
+        )
         if self.clearance_mm < 0.5:
-            check_range("timestep_s", self.timestep_s, 0.0, 0.001, low_open=True,
-                   hint=f" for clearance_mm={self.clearance_mm} < 0.5 (a coarser step tunnels)")
+            check_range(
+                "timestep_s",
+                self.timestep_s,
+                0.0,
+                0.001,
+                low_open=True,
+                hint=f" for clearance_mm={self.clearance_mm} < 0.5 (a coarser step tunnels)",
+            )
         check_range("hole_depth_mm", self.hole_depth_mm, 1.0, 500.0)
-        check_range("goal_depth_mm", self.goal_depth_mm, 0.0, self.hole_depth_mm, low_open=True,
-               high_open=True, hint=" (0 < goal_depth_mm < hole_depth_mm)")
-        check_range("peg_length_mm", self.peg_length_mm, self.goal_depth_mm, 1000.0, low_open=True,
-               hint=" (must exceed goal_depth_mm)")
+        check_range(
+            "goal_depth_mm",
+            self.goal_depth_mm,
+            0.0,
+            self.hole_depth_mm,
+            low_open=True,
+            high_open=True,
+            hint=" (0 < goal_depth_mm < hole_depth_mm)",
+        )
+        check_range(
+            "peg_length_mm",
+            self.peg_length_mm,
+            self.goal_depth_mm,
+            1000.0,
+            low_open=True,
+            hint=" (must exceed goal_depth_mm)",
+        )
         check_range("peg_mass_kg", self.peg_mass_kg, 0.0, 100.0, low_open=True)
         check_range("chamfer_mm", self.chamfer_mm, 0.0, self.hole_diameter_mm / 2)
-        check_range("chamfer_angle_deg", self.chamfer_angle_deg, 0.0, 90.0, low_open=True,
-               high_open=True)
+        check_range(
+            "chamfer_angle_deg", self.chamfer_angle_deg, 0.0, 90.0, low_open=True, high_open=True
+        )
         chamfer_depth = self.chamfer_mm * math.tan(math.radians(self.chamfer_angle_deg))
         if chamfer_depth >= self.hole_depth_mm:
             raise ValueError(
@@ -202,11 +229,17 @@ class PegInHoleConfig:
         check_range("n_sectors", self.n_sectors, 8, 64)
         outer_diameter = self.hole_diameter_mm + 2 * (self.chamfer_mm + self.wall_mm)
         if self.n_pegs > 1:
-            check_range("peg_spacing_mm", self.peg_spacing_mm, outer_diameter, inf,
-                   hint=" (holes may not overlap: at least hole_diameter_mm + "
-                        "2 * (chamfer_mm + wall_mm))")
-        check_range("hole_noise_mm", self.hole_noise_mm, 0.0, self.hole_diameter_mm / 2,
-               high_open=True)
+            check_range(
+                "peg_spacing_mm",
+                self.peg_spacing_mm,
+                outer_diameter,
+                inf,
+                hint=" (holes may not overlap: at least hole_diameter_mm + "
+                "2 * (chamfer_mm + wall_mm))",
+            )
+        check_range(
+            "hole_noise_mm", self.hole_noise_mm, 0.0, self.hole_diameter_mm / 2, high_open=True
+        )
         check_range("start_height_mm", self.start_height_mm, 0.0, self.workspace_up_mm)
         check_range("init_rot_noise_deg", self.init_rot_noise_deg, 0.0, self.workspace_rot_deg)
         check_range("friction", self.friction, 0.0, inf)
@@ -214,8 +247,9 @@ class PegInHoleConfig:
         check_range("n_substeps", self.n_substeps, 1, 1000)
         check_range("episode_steps", self.episode_steps, 1, 1_000_000)
         check_range("stiffness_n_per_m", self.stiffness_n_per_m, 0.0, 1e6, low_open=True)
-        check_range("rot_stiffness_nm_per_rad", self.rot_stiffness_nm_per_rad, 0.0, 1e5,
-               low_open=True)
+        check_range(
+            "rot_stiffness_nm_per_rad", self.rot_stiffness_nm_per_rad, 0.0, 1e5, low_open=True
+        )
         check_range("workspace_xy_mm", self.workspace_xy_mm, self.hole_noise_mm, 500.0)
         check_range("workspace_up_mm", self.workspace_up_mm, 0.0, 500.0, low_open=True)
         check_range("workspace_rot_deg", self.workspace_rot_deg, 0.0, 45.0, low_open=True)
@@ -234,8 +268,14 @@ class PegInHoleConfig:
         check_range("ft_filter_window", self.ft_filter_window, 1, 1000)
         check_range("action_pos_scale_mm", self.action_pos_scale_mm, 0.0, 50.0, low_open=True)
         check_range("action_rot_scale_deg", self.action_rot_scale_deg, 0.0, 10.0, low_open=True)
-        check_range("force_target_n", self.force_target_n, 0.0, self.force_limit_z_n, high_open=True,
-               hint=" (0 <= force_target_n < force_limit_z_n)")
+        check_range(
+            "force_target_n",
+            self.force_target_n,
+            0.0,
+            self.force_limit_z_n,
+            high_open=True,
+            hint=" (0 <= force_target_n < force_limit_z_n)",
+        )
         for name in ("force_gain_mm_per_n", "comply_xy_mm_per_n", "comply_rot_deg_per_nm"):
             check_range(name, getattr(self, name), 0.0, 100.0)
         check_range("center_gain", self.center_gain, 0.0, 1.0)
@@ -315,16 +355,27 @@ class RandomizationConfig:
         """Raise ``ValueError`` if a value or range leaves what ``config`` can simulate."""
         if self.clearance_mm is not None:
             c_low, c_high = _low(self.clearance_mm), _high(self.clearance_mm)
-            check_range("randomization.clearance_mm", c_high, 0.0, config.hole_diameter_mm,
-                   high_open=True, hint=" (below the hole diameter)")
+            check_range(
+                "randomization.clearance_mm",
+                c_high,
+                0.0,
+                config.hole_diameter_mm,
+                high_open=True,
+                hint=" (below the hole diameter)",
+            )
             if c_low < 0.5 and config.timestep_s > 0.001:
                 raise ValueError(
                     f"randomization.clearance_mm={self.clearance_mm!r} goes below 0.5 mm, "
                     f"which needs timestep_s <= 0.001 (got {config.timestep_s})"
                 )
         if self.hole_noise_mm is not None:
-            check_range("randomization.hole_noise_mm", _high(self.hole_noise_mm), 0.0,
-                   config.workspace_xy_mm, hint=" (within workspace_xy_mm)")
+            check_range(
+                "randomization.hole_noise_mm",
+                _high(self.hole_noise_mm),
+                0.0,
+                config.workspace_xy_mm,
+                hint=" (within workspace_xy_mm)",
+            )
 
 
 def _low(value: float | Range) -> float:

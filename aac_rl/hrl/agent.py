@@ -22,7 +22,7 @@ from __future__ import annotations
 from typing import Any
 
 import torch
-from tensordict import TensorDict, TensorDictBase
+from tensordict import NestedKey, TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModuleBase, TensorDictSequential
 from torch.distributions import Normal
 from torchrl.data import Bounded, LazyTensorStorage, ReplayBuffer
@@ -102,6 +102,11 @@ class AdInfoHRLAgent:
         """Option-network trainings run."""
         self.last_option_metrics: TensorDictBase | None = None
         """Metrics of the last option-network step, for logging."""
+
+    @property
+    def replay_keys(self) -> list[NestedKey]:
+        """What ``update`` reads from a replay sample: the loss module's ``in_keys``."""
+        return list(self.loss.in_keys)
 
     def env_transforms(self) -> list[Transform]:
         """Transforms the collector's and the evaluator's envs need: the option-state primer."""

@@ -112,7 +112,7 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
                 break
             batch = batch.reshape(-1)
             agent.observe(batch)
-            replay_buffer.extend(batch)
+            replay_buffer.extend(batch.select(*agent.replay_keys, strict=False))
             progress.frames += batch.numel()
             bar.update(batch.numel())
 

@@ -13,7 +13,8 @@ def test_defaults_follow_the_paper_protocol():
     assert experiment.run.total_frames == 100_000
     assert experiment.run.eval_every == 1_000
     assert isinstance(experiment.algo, ActorCriticConfig) and experiment.algo.algo == "aac"
-    assert (experiment.env.n_pegs, experiment.env.friction, experiment.env.clearance_mm) == (1, 0.5, 1.0)
+    env = experiment.env
+    assert (env.n_pegs, env.friction, env.clearance_mm) == (1, 0.5, 1.0)
     assert experiment.logger.backend == "csv"
 
 

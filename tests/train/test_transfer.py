@@ -45,7 +45,8 @@ def test_single_peg_policy_is_tested_and_retrained_on_the_dual_task(tiny_overrid
                              "checkpoint_every=20", "eval_every=20", run="retrain")
     summary = train(Experiment.from_config(load_config("train", retrain)))
     assert summary["updates"] == 0
-    source_weights, retrained_weights = _policy_weights(source), _policy_weights(tmp_path / "retrain")
+    source_weights = _policy_weights(source)
+    retrained_weights = _policy_weights(tmp_path / "retrain")
     assert source_weights and source_weights.keys() == retrained_weights.keys()
     for name, value in source_weights.items():
         torch.testing.assert_close(retrained_weights[name], value, rtol=0, atol=0, msg=name)
