@@ -27,10 +27,9 @@ def make_agent_env(
     agent: Agent | None,
     *,
     seed: int,
-    from_pixels: bool = False,
 ) -> EnvBase:
     """The peg-in-hole env plus whatever per-step state the agent's policy carries."""
-    env = make_env(env_config, randomization=randomization, seed=seed, from_pixels=from_pixels)
+    env = make_env(env_config, randomization=randomization, seed=seed)
     for transform in agent.env_transforms() if agent is not None else ():
         env.append_transform(transform)
     return env
