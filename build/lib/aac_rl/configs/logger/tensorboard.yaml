@@ -1,5 +1,0 @@
-# Metrics always go to RUN_DIR/metrics.jsonl; this picks the extra logger.
-defaults:
-  - _base
-  - _self_
-backend: tensorboard
