@@ -34,11 +34,14 @@ class Agent(Protocol):
         Actor-critic agents need none; adInfoHRL carries its option and hold counter.
         """
 
-    def observe(self, batch: TensorDictBase) -> None:
-        """Called with every collected batch, before it enters the replay buffer.
+    def observe(self, batch: TensorDictBase) -> TensorDictBase | None:
+        """Called with every collected batch, before it enters the replay buffer; returns the
+        metrics of any learning it triggered (the trainer logs them under ``train/``).
 
-        Off-policy agents ignore it; adInfoHRL fills its on-policy option buffer here.
+        Off-policy agents ignore it; adInfoHRL fills its on-policy option buffer here and trains
+        its option network when that is due.
         """
+        return None
 
     def update(self, sample: TensorDictBase) -> TensorDictBase:
         """One gradient step on a replay sample; returns detached scalar metrics."""

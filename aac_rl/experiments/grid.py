@@ -56,7 +56,8 @@ def expand(spec: SuiteSpec) -> list[Job]:
                 add(_training(spec, "train", algorithm, algo_overrides, condition, seed,
                               spec.frames))
     for transfer in spec.transfers:
-        for algorithm, algo_overrides in spec.algorithms.items():
+        for algorithm in transfer.algorithms or tuple(spec.algorithms):
+            algo_overrides = spec.algorithms[algorithm]
             for seed in spec.seeds:
                 source = _training(spec, "train", algorithm, algo_overrides, transfer.source,
                                    seed, spec.frames)

@@ -5,11 +5,16 @@ Composing each run's config through the trainer's own ``load_config`` and valida
 a suite fails at once, naming the run. The state of each run is read from its folder:
 ``summary.json`` means finished (skipped), ``checkpoint.pt`` means interrupted (resumed), and
 anything else starts afresh. A folder whose saved config differs from the one composed now is an
-error, not a silent skip: it holds the result of a different experiment.
+error, not a silent skip: it holds the result of a different experiment. The one difference
+allowed is a larger frame budget: a finished run is then *extended* from its last checkpoint,
+so a suite can be run at 5e4 frames first and at 1e5 later without redoing the first half. A
+transfer built on a source that has since been extended is an error too: it tested or re-trained
+the shorter-trained policy.
 """
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,7 +27,7 @@ from aac_rl.experiments.grid import Job, expand
 from aac_rl.experiments.spec import SuiteSpec, override_key
 from aac_rl.train.checkpoint import CHECKPOINT_NAME
 from aac_rl.train.config import Experiment, load_config
-from aac_rl.train.trainer import EVAL_SEED_OFFSET, SUMMARY_NAME
+from aac_rl.train.trainer import EVAL_SEED_OFFSET, SOURCE_FRAMES_KEY, SUMMARY_NAME
 
 RunState = Literal["new", "resume", "done"]
 
@@ -88,8 +93,10 @@ def plan(spec: SuiteSpec, suite_dir: Path, *, threads: int = 1) -> list[Ticket]:
                 folders.append(f"init_from={tickets[job.source].path}")
             cfg = _validated(compose("train", job, [*job.overrides, *folders]), job)
             _check_same_experiment(path, cfg, job)
-            state = _train_state(path)
+            state = _train_state(path, job)
             work = job.frames
+        if state == "done" and job.source is not None:
+            _check_built_on_final_source(path, job, tickets[job.source])
         tickets[job.id] = Ticket(job=job, path=str(path), state=state, work=work,
                                  config_yaml=OmegaConf.to_yaml(cfg, resolve=True), threads=threads)
     return list(tickets.values())
@@ -121,12 +128,27 @@ def _validated(cfg: DictConfig, job: Job) -> DictConfig:
         raise ValueError(f"run {job.id}: {error}") from error
 
 
-def _train_state(path: Path) -> RunState:
+def _train_state(path: Path, job: Job) -> RunState:
+    checkpointed = (path / CHECKPOINT_NAME).is_file()
     if (path / SUMMARY_NAME).is_file():
-        return "done"
-    if (path / CHECKPOINT_NAME).is_file():
-        return "resume"
-    return "new"
+        trained = json.loads((path / SUMMARY_NAME).read_text()).get("frames", job.frames)
+        if trained >= job.frames:
+            return "done"
+        if not checkpointed:
+            raise ValueError(f"run {job.id}: finished at {trained} frames and is now asked for "
+                             f"{job.frames}, but {path} has no checkpoint to extend it from")
+    return "resume" if checkpointed else "new"
+
+
+def _check_built_on_final_source(path: Path, job: Job, source: Ticket) -> None:
+    """A finished test or re-train must have started from the policy its source ends with."""
+    record = path / (EVALUATION_NAME if job.kind == "test" else SUMMARY_NAME)
+    built_on = json.loads(record.read_text()).get(SOURCE_FRAMES_KEY)
+    if built_on is not None and built_on != source.job.frames:
+        raise ValueError(
+            f"run {job.id}: was built on {source.id} after {built_on} frames, but that run now "
+            f"trains for {source.job.frames}; delete {path} to redo it from the final policy"
+        )
 
 
 def _check_same_experiment(path: Path, cfg: DictConfig, job: Job) -> None:
@@ -135,6 +157,13 @@ def _check_same_experiment(path: Path, cfg: DictConfig, job: Job) -> None:
         return
     saved = _experiment_keys(OmegaConf.to_container(_validated(OmegaConf.load(saved_path), job)))
     wanted = _experiment_keys(OmegaConf.to_container(cfg))
+    if saved.get("total_frames", 0) > wanted["total_frames"]:
+        raise ValueError(
+            f"run {job.id}: {path} was trained for total_frames={saved['total_frames']}, more "
+            f"than the {wanted['total_frames']} asked now; a suite extends runs, it does not "
+            "shorten them (give the suite another output_dir)"
+        )
+    saved["total_frames"] = wanted["total_frames"]  # a larger budget extends the run
     differing = sorted(k for k in saved.keys() | wanted.keys() if saved.get(k) != wanted.get(k))
     if differing:
         shown = ", ".join(f"{k}: {saved.get(k)!r} -> {wanted.get(k)!r}" for k in differing[:5])

@@ -54,10 +54,15 @@ class TransferSpec:
     target: Condition
     figure: str
     """Transfers that share a figure are drawn as its panels (the paper groups them so)."""
+    algorithms: tuple[str, ...] = ()
+    """Labels of the suite's algorithms whose policies are transferred; empty = all of them.
+    A transfer costs two training runs per algorithm and seed (re-train, from scratch), so a
+    small machine may afford it for some algorithms only."""
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], where: str) -> TransferSpec:
-        _require_keys(data, {"name", "source", "target"}, where, optional={"figure"})
+        _require_keys(data, {"name", "source", "target"}, where,
+                      optional={"figure", "algorithms"})
         name = _name(data["name"], f"{where}.name")
         source = Condition.from_dict(data["source"], f"{where}.source")
         target = Condition.from_dict(data["target"], f"{where}.target")
@@ -65,7 +70,9 @@ class TransferSpec:
             raise ValueError(f"{where}: source and target are both {source.label}; a transfer "
                              "needs a different target")
         figure = _name(data.get("figure") or name, f"{where}.figure")
-        return cls(name=name, source=source, target=target, figure=figure)
+        algorithms = tuple(_name(a, f"{where}.algorithms")
+                           for a in _sequence(data.get("algorithms", ()), f"{where}.algorithms"))
+        return cls(name=name, source=source, target=target, figure=figure, algorithms=algorithms)
 
 
 @dataclass(frozen=True)
@@ -130,6 +137,11 @@ class SuiteSpec:
             TransferSpec.from_dict(t, f"{where}.transfers[{i}]")
             for i, t in enumerate(_sequence(data.get("transfers", ()), f"{where}.transfers"))
         )
+        for i, transfer in enumerate(transfers):
+            unknown = sorted(set(transfer.algorithms) - set(algorithms))
+            if unknown:
+                raise ValueError(f"{where}.transfers[{i}].algorithms: {unknown} not in "
+                                 f"{where}.algorithms {sorted(algorithms)}")
         names = [t.name for t in transfers]
         if len(set(names)) != len(names):
             raise ValueError(f"{where}.transfers: names must be unique, got {names}")

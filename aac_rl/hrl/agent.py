@@ -100,8 +100,6 @@ class AdInfoHRLAgent:
         """Critic steps taken by :meth:`update`."""
         self.option_updates = 0
         """Option-network trainings run."""
-        self.last_option_metrics: TensorDictBase | None = None
-        """Metrics of the last option-network step, for logging."""
 
     @property
     def replay_keys(self) -> list[NestedKey]:
@@ -124,8 +122,9 @@ class AdInfoHRLAgent:
         noise = Normal(batch.get(OPTION_ACTION_KEY), self.config.exploration_noise)
         return gating + noise.log_prob(batch.get(ACTION_KEY)).sum(-1)
 
-    def observe(self, batch: TensorDictBase) -> None:
-        """Stores the batch in the on-policy buffer; trains the option network when it is due."""
+    def observe(self, batch: TensorDictBase) -> TensorDictBase | None:
+        """Stores the batch in the on-policy buffer; trains the option network when it is due
+        and then returns the metrics of its last step."""
         batch = batch.reshape(-1)
         random = self.frames < self.config.init_random_frames
         transitions = batch.select(
@@ -143,9 +142,10 @@ class AdInfoHRLAgent:
         self.option_buffer.extend(transitions)
         self.frames += batch.numel()
         if self.frames >= (self.option_updates + 1) * self.config.option_update_every:
-            self._train_option_network()
+            return self._train_option_network()
+        return None
 
-    def _train_option_network(self) -> None:
+    def _train_option_network(self) -> TensorDictBase:
         data = self.loss.add_advantage(self.option_buffer[:])
         for _ in range(self.config.option_update_iters):
             index = torch.randint(len(data), (self.config.option_batch_size,), device=self.device)
@@ -153,9 +153,9 @@ class AdInfoHRLAgent:
             self.option_optimizer.zero_grad(set_to_none=True)
             loss.backward()
             self.option_optimizer.step()
-        self.last_option_metrics = TensorDict(loss_option=loss.detach(), **metadata)
         self.option_buffer.empty()
         self.option_updates += 1
+        return TensorDict(loss_option=loss.detach(), **metadata)
 
     # ------------------------------------------------------------------ learning
     def update(self, sample: TensorDictBase) -> TensorDictBase:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import random
 import shutil
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +31,9 @@ class Progress:
     updates: int = 0
     segments: int = 0
     next_eval: int = 0
+    seconds: dict[str, float] = field(default_factory=dict)
+    """Wall seconds per phase (collect, update, ...), summed over every process that worked
+    on the run, so a resumed or extended run reports its whole cost."""
 
 
 def checkpoint_path(path: str | os.PathLike) -> Path:

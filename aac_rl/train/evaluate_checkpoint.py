@@ -21,6 +21,7 @@ from aac_rl.train.builders import make_agent, make_agent_env
 from aac_rl.train.checkpoint import checkpoint_path, load_checkpoint
 from aac_rl.train.config import Experiment
 from aac_rl.train.evaluation import evaluate
+from aac_rl.train.trainer import SOURCE_FRAMES_KEY
 
 
 def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
@@ -38,7 +39,8 @@ def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
     spec_env = make_agent_env(env_config, randomization, None, seed=cfg.seed)
     agent = make_agent(trained.algo, spec_env)
     spec_env.close()
-    agent.load_state_dict(load_checkpoint(checkpoint)["agent"])
+    state = load_checkpoint(checkpoint)
+    agent.load_state_dict(state["agent"])
     env = make_agent_env(env_config, randomization, agent, seed=cfg.seed)
     result = evaluate(
         env, agent.policy, episodes=cfg.episodes, seed=cfg.seed, max_steps=env_config.episode_steps
@@ -46,6 +48,7 @@ def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
     setting = f"{env_config.n_pegs}peg_f{env_config.friction}_c{env_config.clearance_mm}"
     metrics = {
         "checkpoint": str(checkpoint),
+        SOURCE_FRAMES_KEY: state["progress"]["frames"],
         "n_pegs": env_config.n_pegs,
         "friction": env_config.friction,
         "clearance_mm": env_config.clearance_mm,

@@ -18,7 +18,6 @@ import contextlib
 import json
 import math
 import time
-from collections import defaultdict
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -44,21 +43,23 @@ from aac_rl.train.evaluation import evaluate
 METRICS_NAME = "metrics.jsonl"
 SUMMARY_NAME = "summary.json"
 """Written when a run has finished: its presence marks the run as done."""
+SOURCE_FRAMES_KEY = "source_frames"
+"""Frames the ``init_from`` policy had been trained for (in the summary of a transfer run)."""
 EVAL_SEED_OFFSET = 1_000_003
 """Evaluation episodes are seeded apart from training ones (seed + this offset)."""
 
 
 class _Timers:
-    """Seconds spent per phase, for the progress bar and the final summary."""
+    """Seconds spent per phase, for the metrics and the final summary; adds to ``total``."""
 
-    def __init__(self) -> None:
-        self.total: defaultdict[str, float] = defaultdict(float)
+    def __init__(self, total: dict[str, float]) -> None:
+        self.total = total
 
     @contextlib.contextmanager
     def __call__(self, phase: str) -> Iterator[None]:
         start = time.perf_counter()
         yield
-        self.total[phase] += time.perf_counter() - start
+        self.total[phase] = self.total.get(phase, 0.0) + time.perf_counter() - start
 
     def as_metrics(self) -> dict[str, float]:
         return {f"time/{phase}_s": seconds for phase, seconds in self.total.items()}
@@ -78,9 +79,9 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
     spec_env.close()
     eval_env = make_agent_env(experiment.env, experiment.randomization, agent, seed=run.seed)
     replay_buffer = make_replay_buffer(run.buffer_size, algo.batch_size)
-    random_frames = algo.init_random_frames
+    random_frames, source = algo.init_random_frames, {}
     if run.init_from is not None:
-        _load_for_transfer(agent, run.init_from)
+        source = _load_for_transfer(agent, run.init_from)
         random_frames = 0
     learning_starts = max(random_frames, algo.batch_size)
 
@@ -89,7 +90,7 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
         progress, logger_state, last_eval = _resume(run_dir, agent, replay_buffer)
     logger = make_logger(experiment.logger, run_dir, run_dir.name, logger_state)
 
-    timers = _Timers()
+    timers = _Timers(progress.seconds)
     bar = tqdm(
         total=run.total_frames, initial=progress.frames, disable=not run.progress, unit="frame"
     )
@@ -111,7 +112,7 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
             if batch is None:
                 break
             batch = batch.reshape(-1)
-            agent.observe(batch)
+            observe_metrics = agent.observe(batch)
             replay_buffer.extend(batch.select(*agent.replay_keys, strict=False))
             progress.frames += batch.numel()
             bar.update(batch.numel())
@@ -124,9 +125,12 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
                 with timers("update"):
                     update_metrics = agent.update(sample)
                 progress.updates += 1
-            if due > 0 and logger is not None:
-                for name, value in update_metrics.items():
-                    logger.log_scalar(f"train/{name}", float(value), step=progress.frames)
+            if logger is not None:
+                learnt = [update_metrics] if due > 0 else []
+                learnt += [observe_metrics] if observe_metrics is not None else []
+                for metrics in learnt:
+                    for name, value in _scalars(metrics):
+                        logger.log_scalar(f"train/{name}", value, step=progress.frames)
 
             if progress.frames >= progress.next_eval and run.eval_episodes > 0:
                 with timers("eval"):
@@ -154,21 +158,24 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
                 replay_buffer=replay_buffer if run.save_replay_buffer else None,
             )
     bar.close()
-    summary = {"frames": progress.frames, "updates": progress.updates, **last_eval}
+    summary = {"frames": progress.frames, "updates": progress.updates, **source, **last_eval}
     summary.update(timers.as_metrics())
     (run_dir / SUMMARY_NAME).write_text(json.dumps(summary, indent=2))
     eval_env.close()
     return summary
 
 
-def _load_for_transfer(agent: Agent, init_from: str) -> None:
+def _load_for_transfer(agent: Agent, init_from: str) -> dict[str, int]:
+    """Load the source run's agent; returns what the summary records of the source."""
+    state = load_checkpoint(init_from)
     try:
-        agent.load_state_dict(load_checkpoint(init_from)["agent"])
+        agent.load_state_dict(state["agent"])
     except (RuntimeError, KeyError) as error:
         raise ValueError(
             f"init_from={init_from}: its agent does not fit this run's algo config "
             f"(use the algorithm and network sizes it was trained with): {error}"
         ) from error
+    return {SOURCE_FRAMES_KEY: state["progress"]["frames"]}
 
 
 def _resume(
@@ -185,6 +192,15 @@ def _resume(
     last_eval = {name: value for name, value in last.items() if name.startswith("eval/")}
     restore_rng(state)  # last: building the agent and the envs drew from the RNGs
     return progress, state["logger"], last_eval
+
+
+def _scalars(metrics) -> Iterator[tuple[str, float]]:
+    """A learner's metrics as scalars; a vector (e.g. the option marginal) one per entry."""
+    for name, value in metrics.items():
+        if value.numel() == 1:
+            yield name, float(value)
+        else:
+            yield from ((f"{name}/{i}", float(v)) for i, v in enumerate(value.flatten()))
 
 
 def _record(run_dir: Path, logger, frames: int, metrics: dict[str, float]) -> None:

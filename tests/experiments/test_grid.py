@@ -67,3 +67,15 @@ def test_overrides_of_a_run():
 
 def test_expansion_is_deterministic():
     assert expand(spec()) == expand(spec())
+
+
+def test_a_transfer_can_name_the_algorithms_it_transfers():
+    base = spec()
+    s2t = {"name": "s2t", "source": {"task": "single", "setting": "f05_c1"},
+           "target": {"task": "triple", "setting": "f05_c1"}, "algorithms": ["aac_k2"]}
+    jobs = expand(spec(transfers=[s2t]))
+    transferred = {j.algorithm for j in jobs if j.kind != "train"}
+    assert transferred == {"aac_k2"}
+    assert sum(j.kind == "retrain" for j in jobs) == len(base.seeds)
+    # The learning curves are still those of every algorithm.
+    assert {j.algorithm for j in jobs if j.kind == "train"} == {"td3", "aac_k2"}

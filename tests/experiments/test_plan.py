@@ -1,5 +1,7 @@
 """Planning: every config composed and validated up front, each run's state read from disk."""
 
+import json
+
 import pytest
 from omegaconf import OmegaConf
 
@@ -73,3 +75,53 @@ def test_bad_run_config_fails_before_any_run_naming_it(tmp_path, small_spec, cha
     with pytest.raises(ValueError, match=message):
         plan(spec, tmp_path)
     assert not any(tmp_path.iterdir())  # nothing was written
+
+
+def _finished(tmp_path, ticket, frames, **summary):
+    """Make the folder of ``ticket`` look like a run that finished after ``frames`` frames."""
+    run = tmp_path / ticket.id
+    run.mkdir(parents=True, exist_ok=True)
+    saved = OmegaConf.create(ticket.config_yaml)
+    saved.total_frames = frames
+    OmegaConf.save(saved, run / "config.yaml")
+    (run / "summary.json").write_text(json.dumps({"frames": frames, **summary}))
+    return run
+
+
+def test_a_larger_budget_extends_a_finished_run(tmp_path, small_spec):
+    ticket = plan(small_spec, tmp_path)[0]
+    run = _finished(tmp_path, ticket, small_spec.frames // 2)
+    with pytest.raises(ValueError, match=rf"run {ticket.id}: finished at 500 frames .* no "
+                                         "checkpoint to extend it from"):
+        plan(small_spec, tmp_path)
+    (run / "checkpoint.pt").write_text("")
+    assert plan(small_spec, tmp_path)[0].state == "resume"
+
+
+def test_a_smaller_budget_is_an_error(tmp_path, small_spec):
+    ticket = plan(small_spec, tmp_path)[0]
+    _finished(tmp_path, ticket, 2 * small_spec.frames)
+    with pytest.raises(ValueError, match=rf"run {ticket.id}: .*total_frames=2000, more than the "
+                                         "1000 asked now"):
+        plan(small_spec, tmp_path)
+
+
+@pytest.mark.parametrize("kind", ["retrain", "test"])
+def test_a_transfer_from_a_since_extended_source_is_an_error(tmp_path, small_spec, kind):
+    tickets = {t.id: t for t in plan(small_spec, tmp_path)}
+    transfer = tickets[f"transfer/to_dual/td3/{kind}/seed0"]
+    record = {"source_frames": small_spec.frames // 2}
+    if kind == "retrain":
+        _finished(tmp_path, transfer, small_spec.transfer_frames, **record)
+    else:
+        (tmp_path / transfer.id).mkdir(parents=True)
+        (tmp_path / transfer.id / "evaluation.json").write_text(json.dumps(record))
+    with pytest.raises(ValueError, match=rf"run {transfer.id}: was built on "
+                                         r"train/td3/single_f05_c1/seed0 after 500 frames, but "
+                                         "that run now trains for 1000"):
+        plan(small_spec, tmp_path)
+    record["source_frames"] = small_spec.frames
+    name = "summary.json" if kind == "retrain" else "evaluation.json"
+    (tmp_path / transfer.id / name).write_text(json.dumps(
+        {"frames": small_spec.transfer_frames, **record}))
+    assert {t.id: t for t in plan(small_spec, tmp_path)}[transfer.id].state == "done"

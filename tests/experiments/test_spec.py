@@ -49,6 +49,10 @@ def test_valid_preset_keeps_its_order_and_defaults():
         ({"transfers": [{"name": "x", "source": {"task": "single"},
                          "target": {"task": "dual", "setting": "f05_c1"}}]},
          r"experiment.transfers\[0\].source is missing key\(s\) \['setting'\]"),
+        ({"transfers": [{"name": "x", "source": {"task": "single", "setting": "f05_c1"},
+                         "target": {"task": "dual", "setting": "f05_c1"},
+                         "algorithms": ["td3", "sac"]}]},
+         r"experiment.transfers\[0\].algorithms: \['sac'\] not in experiment.algorithms"),
     ],
 )
 def test_bad_preset_names_the_field(changes, message):

@@ -71,12 +71,36 @@ def test_interrupted_run_resumes_to_the_uninterrupted_result(tmp_path, monkeypat
     assert resumed.state == "resume"
     assert run_job(resumed).status == "done"
 
-    def evaluations(ticket):
-        rows = [json.loads(line) for line in open(f"{ticket.path}/metrics.jsonl")]
-        return [{k: v for k, v in row.items() if not k.startswith("time/")} for row in rows]
-
     assert evaluations(resumed) == evaluations(whole)
     assert [row["frames"] for row in evaluations(whole)] == [100, 200, 300, 400]
+
+
+def test_an_extended_run_is_the_run_trained_that_long_at_once(tmp_path):
+    spec = smoke_spec()
+    longer = dataclasses.replace(spec, frames=spec.frames + 200)
+    whole = plan(longer, tmp_path / "whole")[0]
+    assert run_job(whole).status == "done"
+
+    short = plan(spec, tmp_path / "extended")[0]
+    assert run_job(short).status == "done"
+    short_seconds = _summary(short)["time/update_s"]
+    extended = plan(longer, tmp_path / "extended")[0]
+    assert extended.state == "resume"
+    assert run_job(extended).status == "done"
+
+    assert evaluations(extended) == evaluations(whole)
+    assert _summary(extended)["frames"] == longer.frames
+    assert _summary(extended)["time/update_s"] > short_seconds  # the cost of both invocations
+    assert plan(longer, tmp_path / "extended")[0].state == "done"
+
+
+def evaluations(ticket):
+    rows = [json.loads(line) for line in open(f"{ticket.path}/metrics.jsonl")]
+    return [{k: v for k, v in row.items() if not k.startswith("time/")} for row in rows]
+
+
+def _summary(ticket):
+    return json.loads(open(f"{ticket.path}/summary.json").read())
 
 
 def test_a_failed_run_blocks_its_dependents_not_the_others(tmp_path):

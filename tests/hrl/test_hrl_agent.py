@@ -35,7 +35,7 @@ def _config(num_options: int) -> AdInfoHRLConfig:
     )
 
 
-def _train(agent, total_frames: int, seed: int = 0) -> ReplayBuffer:
+def _train(agent, total_frames: int, seed: int = 0) -> tuple[ReplayBuffer, list]:
     """The trainer's loop in miniature: collect, observe, store, update once per frame."""
     torch.manual_seed(seed)
     env = TransformedEnv(GymEnv("Pendulum-v1"))
@@ -51,13 +51,15 @@ def _train(agent, total_frames: int, seed: int = 0) -> ReplayBuffer:
         auto_register_policy_transforms=False,
     )
     replay = ReplayBuffer(storage=LazyTensorStorage(1000), batch_size=agent.config.batch_size)
+    option_metrics = []
     for batch in collector:
-        agent.observe(batch)
+        if (metrics := agent.observe(batch)) is not None:
+            option_metrics.append(metrics)
         replay.extend(batch)
         for _ in range(batch.numel()):
             agent.update(replay.sample())
     collector.shutdown()
-    return replay
+    return replay, option_metrics
 
 
 def _snapshot(agent) -> dict[str, torch.Tensor]:
@@ -70,7 +72,7 @@ def test_tiny_training_run_updates_every_part_and_resumes_exactly(num_options):
     agent = make_adinfohrl_agent(_config(num_options), GymEnv("Pendulum-v1"))
     assert isinstance(agent, Agent)
     before = _snapshot(agent)
-    replay = _train(agent, total_frames=100)
+    replay, option_metrics = _train(agent, total_frames=100)
 
     assert (agent.frames, agent.updates, agent.option_updates) == (100, 100, 2)
     assert len(agent.option_buffer) == 20  # cleared at 80 frames, refilled since
@@ -88,7 +90,8 @@ def test_tiny_training_run_updates_every_part_and_resumes_exactly(num_options):
             if k.startswith(prefix) and "action_low" not in k and "action_high" not in k
         ]
         assert changed and all(changed), prefix
-    assert torch.isfinite(agent.last_option_metrics["loss_option"])
+    assert len(option_metrics) == agent.option_updates  # observe reports each option training
+    assert all(torch.isfinite(m["loss_option"]) for m in option_metrics)
     sample = replay.sample()
     assert {OPTION_KEY, OPTION_LOGITS_KEY} <= set(sample.keys())
 

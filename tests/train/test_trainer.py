@@ -77,3 +77,12 @@ def test_resuming_a_finished_segment_keeps_the_last_evaluation(tiny_overrides, t
     again = _run(tiny_overrides(run="done"), resume=True)
     assert "eval/success_rate" in again
     assert _eval_summary(again) == _eval_summary(whole)
+
+
+def test_option_network_metrics_reach_the_logger(tiny_overrides, tmp_path):
+    _run(tiny_overrides("algo=adinfohrl", "algo.option_update_every=100",
+                        "algo.option_update_iters=2", "logger=csv", run="hrl"))
+    scalars = tmp_path / "hrl/logs/hrl/scalars"
+    logged = {str(path.relative_to(scalars)) for path in scalars.rglob("*.csv")}
+    assert {"train/loss_qvalue.csv", "train/loss_option.csv", "train/option_marginal/0.csv",
+            "train/option_marginal/1.csv"} <= logged, sorted(logged)
