@@ -61,6 +61,15 @@ def frames_to_threshold(frames: np.ndarray, values: np.ndarray, threshold: float
     return np.where(reached.any(axis=1), frames[first], np.nan)
 
 
+def drops_after_threshold(values: np.ndarray, threshold: float) -> np.ndarray:
+    """Per seed, how many evaluations after the first one that reaches ``threshold`` fall
+    below it again (stability: a policy that has learnt the task and then forgets it); 0 for a
+    seed that never reaches it."""
+    reached = np.asarray(values, dtype=float) >= threshold
+    since = np.cumsum(reached, axis=1) > 0  # from the first evaluation that reached it on
+    return (since & ~reached).sum(axis=1)
+
+
 def last_window(values: np.ndarray, window: int) -> np.ndarray:
     """The last ``window`` evaluations of each seed, (seeds, min(window, evaluations))."""
     if window < 1:

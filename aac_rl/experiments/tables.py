@@ -8,6 +8,8 @@ Columns, over the seeds of a row:
   reach it, with how many did;
 - spread of the return over the last evaluations (stability): the std of all last-window
   returns of all seeds together, so a run that oscillates and seeds that disagree both widen it;
+- drops (stability): evaluations below the success threshold after a seed first reached it,
+  summed over seeds, and how many seeds had any — a policy that learnt the task and lost it;
 - interquartile mean of the last-window return and success rate, each with its percentile
   bootstrap confidence interval over seeds.
 """
@@ -22,6 +24,7 @@ import numpy as np
 from aac_rl.experiments.results import Curves
 from aac_rl.experiments.stats import (
     bootstrap_ci,
+    drops_after_threshold,
     frames_to_threshold,
     interquartile_mean,
     last_window,
@@ -59,6 +62,7 @@ def columns(options: TableOptions) -> list[str]:
     return [
         "run", "seeds", "frames", "final success", "final return",
         f"frames to {100 * options.success_threshold:g}% success",
+        f"drops below {100 * options.success_threshold:g}% (seeds)",
         "return spread (last evals)", f"IQM return [{level} CI]", f"IQM success [{level} CI]",
     ]
 
@@ -74,8 +78,10 @@ def table_row(label: str, curves: Curves, options: TableOptions, *, efficiency: 
         hits = reached[~np.isnan(reached)]
         to_threshold = (f"{_mean_std(hits, '.3g')} ({hits.size}/{seeds})" if hits.size
                         else f"not reached (0/{seeds})")
+        drops = drops_after_threshold(curves[SUCCESS], options.success_threshold)
+        dropped = f"{drops.sum()} ({np.count_nonzero(drops)}/{seeds})"
     else:
-        to_threshold = "n/a (test)"
+        to_threshold = dropped = "n/a (test)"
     finished = "" if curves.finished == seeds else f" ({curves.finished} finished)"
     return [
         label,
@@ -84,6 +90,7 @@ def table_row(label: str, curves: Curves, options: TableOptions, *, efficiency: 
         _mean_std(success.mean(axis=1), ".2f"),
         _mean_std(returns.mean(axis=1), ".2f"),
         to_threshold,
+        dropped,
         f"{returns.std():.2f}",
         _iqm(returns, options),
         _iqm(success, options),

@@ -29,11 +29,11 @@ def test_smoke_suite_then_plot_then_nothing_to_redo(tmp_path, capsys):
     assert lines.out.count("] done ") == 16  # one line per finished run (the bar: stderr)
     retrain = suite / "transfer/single_to_dual/td3/retrain/seed1"
     summary = json.loads((retrain / "summary.json").read_text())
-    assert summary["frames"] == 200
+    assert (summary["frames"], summary["source_frames"]) == (200, 400)
     assert OmegaConf.load(retrain / "config.yaml").env.n_pegs == 2
     test = json.loads((suite / "transfer/single_to_dual/aac_k2/test/seed0/evaluation.json")
                       .read_text())
-    assert (test["n_pegs"], test["eval/episodes"]) == (2, 2)
+    assert (test["n_pegs"], test["eval/episodes"], test["source_frames"]) == (2, 2, 400)
 
     assert main(["plot", f"suite_dir={suite}"]) == 0
     report = (suite / "report/results.md").read_text()

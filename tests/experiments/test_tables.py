@@ -22,6 +22,7 @@ def test_row_statistics():
     assert row["final success"] == "0.85 ± 0.15"      # seeds: mean(1, 1), mean(0.6, 0.8)
     assert row["final return"] == "0.25 ± 1.75"       # seeds: mean(1, 3) = 2, mean(-2, -1)
     assert row["frames to 80% success"] == "400 ± 100 (2/2)"  # first at 300 and at 500
+    assert row["drops below 80% (seeds)"] == "0 (0/2)"
     assert row["return spread (last evals)"] == f"{np.std([1.0, 3.0, -2.0, -1.0]):.2f}"
     # IQM of (1, 3, -2, -1): mean of the middle two, (-1 + 1) / 2.
     assert row["IQM return [95% CI]"].startswith("0.00 [")
@@ -37,6 +38,16 @@ def test_unreached_threshold_and_tests():
                    values={k: np.minimum(v, 0.5) for k, v in c.values.items()})
     assert "not reached (0/2)" in table_row("x", never, options)
     assert "n/a (test)" in table_row("x", never, options, efficiency=False)
+
+
+def test_drops_count_the_evaluations_lost_after_reaching_the_threshold():
+    success = np.array([[0.0, 1.0, 0.5, 1.0, 0.0], [0.0, 0.0, 0.0, 0.9, 0.9],
+                        [0.1, 0.2, 0.1, 0.2, 0.1]])
+    c = Curves(frames=np.arange(1.0, 6.0), seeds=(0, 1, 2), finished=3,
+               values={"eval/success_rate": success, "eval/mean_return": success})
+    options = TableOptions(bootstrap_resamples=10)
+    row = dict(zip(columns(options), table_row("x", c, options)))
+    assert row["drops below 80% (seeds)"] == "2 (1/3)"  # seed 0 twice; seed 2 never reached it
 
 
 def test_markdown_layout():
