@@ -4,6 +4,7 @@
 # The keys below are those of aac_rl.experiments.ReportConfig.
 suite_dir: ???
 output_dir: null           # default: <suite_dir>/report
+max_frames: null           # use evaluations up to this many frames only (compare at an equal budget)
 metrics: [eval/mean_return, eval/success_rate]   # one figure per metric (the paper plots the return)
 success_threshold: 0.8     # frames to reach this success rate = sample efficiency
 final_window: 5            # a seed's final score = mean of its last this-many evaluations

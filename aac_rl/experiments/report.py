@@ -26,6 +26,7 @@ from aac_rl.experiments.tables import (
     markdown_table,
     table_row,
 )
+from aac_rl.validation import check_int
 
 REPORT_NAME = "results.md"
 MODE_LABELS = {"test": "tested", "retrain": "re-trained", "scratch": "from scratch"}
@@ -42,12 +43,19 @@ class ReportConfig:
     metrics: tuple[str, ...] = (RETURN, SUCCESS)
     """One figure per metric and task (and per transfer figure)."""
     table: TableOptions = field(default_factory=TableOptions)
+    max_frames: int | None = None
+    """Use the evaluations up to this many frames only: compares runs at an equal budget, e.g.
+    the first half of a suite that is being extended, or the paper's budget of a longer one."""
+
+    def __post_init__(self) -> None:
+        if self.max_frames is not None:
+            check_int("max_frames", self.max_frames, 1)
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> ReportConfig:
         data = dict(data)
         table_keys = set(TableOptions.__dataclass_fields__)
-        known = {"suite_dir", "output_dir", "metrics"} | table_keys
+        known = {"suite_dir", "output_dir", "metrics", "max_frames"} | table_keys
         unknown = sorted(set(data) - known)
         if unknown:
             raise ValueError(f"unknown key(s) {unknown} in the plot config; valid: {sorted(known)}")
@@ -95,7 +103,8 @@ def make_report(config: ReportConfig) -> list[Path]:
         return panel
 
     if spec.curves:
-        lines.append(f"## Learning curves ({spec.frames} frames)\n")
+        frames = min(spec.frames, config.max_frames or spec.frames)
+        lines.append(f"## Learning curves ({frames} frames)\n")
     for task in spec.tasks:
         panels = [
             section(_condition_title(condition),
@@ -112,7 +121,7 @@ def make_report(config: ReportConfig) -> list[Path]:
             section(f"{t.name}: {t.source.label} -> {t.target.label}", [
                 group(f"{a} {MODE_LABELS[mode]}", a, mode, t.target,
                       None if mode == "scratch" else t.name)
-                for a in spec.algorithms for mode in MODE_LABELS
+                for a in t.algorithms or spec.algorithms for mode in MODE_LABELS
             ])
             for t in spec.transfers if t.figure == figure
         ]
@@ -140,8 +149,10 @@ def _panel(title: str, groups: Sequence[_Group], suite_dir: Path, config: Report
     metrics = tuple(dict.fromkeys((*config.metrics, SUCCESS, RETURN)))
     series, rows = [], []
     for g in groups:
-        load = load_tests if g.kind == "test" else load_curves
-        curves = load(suite_dir, g.jobs, metrics)
+        if g.kind == "test":
+            curves = load_tests(suite_dir, g.jobs, metrics)
+        else:
+            curves = load_curves(suite_dir, g.jobs, metrics, max_frames=config.max_frames)
         if curves is None:
             continue
         series.append(Series(g.label, curves, g.algorithm, kind=g.kind, span=span))
@@ -161,6 +172,8 @@ def _legend(options: TableOptions) -> str:
         f"Over seeds: *final* = each seed's mean over its last {options.final_window} "
         f"evaluations, then mean ± std; *frames to {100 * options.success_threshold:g}% "
         "success* = first evaluation at or above it, mean ± std over the seeds that reach it; "
+        "*drops* = evaluations below that rate after a seed first reached it, summed over seeds "
+        "(in how many seeds; stability); "
         "*return spread* = std of all last-window returns of all seeds (stability); *IQM* = "
         f"interquartile mean of the last-window scores with a {100 * options.confidence:g}% "
         f"percentile bootstrap CI over seeds ({options.bootstrap_resamples} resamples).\n"

@@ -37,14 +37,21 @@ class Curves:
         return self.values[metric]
 
 
-def load_curves(suite_dir: Path, jobs: Sequence[Job], metrics: Sequence[str]) -> Curves | None:
-    """The curves of ``jobs`` (training runs of one group); None while none has evaluated."""
+def load_curves(suite_dir: Path, jobs: Sequence[Job], metrics: Sequence[str], *,
+                max_frames: int | None = None) -> Curves | None:
+    """The curves of ``jobs`` (training runs of one group); None while none has evaluated.
+    With ``max_frames``, only the evaluations up to it, and a run that got there counts as
+    finished."""
     runs = []
     for job in jobs:
         path = Path(suite_dir) / job.id / METRICS_NAME
         rows = [json.loads(line) for line in path.read_text().splitlines()] if path.exists() else []
+        finished = (Path(suite_dir) / job.id / SUMMARY_NAME).is_file()
+        if max_frames is not None:
+            finished = finished or any(row["frames"] >= max_frames for row in rows)
+            rows = [row for row in rows if row["frames"] <= max_frames]
         if rows:
-            runs.append((job, rows, (Path(suite_dir) / job.id / SUMMARY_NAME).is_file()))
+            runs.append((job, rows, finished))
     if not runs:
         return None
     length = min(len(rows) for _, rows, _ in runs)

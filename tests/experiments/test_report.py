@@ -46,3 +46,20 @@ def test_report_of_a_folder_that_is_not_a_suite(tmp_path):
 def test_report_config_rejects_unknown_keys():
     with pytest.raises(ValueError, match=r"unknown key\(s\) \['colour'\]"):
         ReportConfig.from_dict({"suite_dir": "x", "colour": "red"})
+
+
+def test_max_frames_compares_runs_at_an_equal_budget(synthetic_suite, tmp_path):
+    """At 300 frames every seed has its first three evaluations, and all count as finished."""
+    out = tmp_path / "report_300"
+    make_report(ReportConfig.from_dict({
+        "suite_dir": str(synthetic_suite), "output_dir": str(out), "final_window": 1,
+        "bootstrap_resamples": 100, "max_frames": 300,
+    }))
+    table = (out / "results.md").read_text()
+    assert "## Learning curves (300 frames)" in table
+    aac = next(line for line in table.splitlines() if line.startswith("| aac_k2 | 3 |"))
+    # final success = the evaluation at 300 frames: 0.3 * (0.5, 0.7, 0.9).
+    assert "| 300 | 0.21 ± 0.05 |" in aac
+    assert table.count("| td3 | 3 |") == 2  # both settings; seed 2 has reached 300 frames
+    with pytest.raises(ValueError, match="max_frames=0 is invalid"):
+        ReportConfig.from_dict({"suite_dir": str(synthetic_suite), "max_frames": 0})
