@@ -18,8 +18,10 @@ from typing import Any, Literal, NamedTuple
 
 from aac_rl.validation import check_range, from_mapping
 
-ActionMode = Literal["delta_pose", "residual_force"]
-ACTION_MODES: tuple[str, ...] = ("delta_pose", "residual_force")
+ActionMode = Literal["delta_pose", "residual_force", "residual_additive"]
+ACTION_MODES: tuple[str, ...] = ("delta_pose", "residual_force", "residual_additive")
+RESIDUAL_MODES: tuple[str, ...] = ("residual_force", "residual_additive")
+"""Action modes in which the env runs the PD force controller and the action is a residual."""
 
 Range = tuple[float, float]
 """A closed interval ``(low, high)`` sampled uniformly once per episode."""
@@ -148,7 +150,11 @@ class PegInHoleConfig:
     action_mode: ActionMode = "delta_pose"
     """``delta_pose``: the action is the change of the pose target. ``residual_force``: the
     action rescales, per axis, the output of the built-in PD force controller:
-    ``delta = pd(observation) * (1 + action)`` (the authors' residual RL, paper eq. 7)."""
+    ``delta = pd(observation) * (1 + action)`` (the authors' code for residual RL).
+    ``residual_additive``: the action adds to it, ``delta = pd(observation) + action * scale``
+    (paper eq. 7, ``u = pi_C(s) + pi_theta(s)``): unlike a rescaling, it can move the pegs where
+    the controller would not, e.g. sideways when the hole is beyond the chamfer's reach. Both
+    residual modes clip ``delta`` to the action scales; a zero action is the controller."""
     action_pos_scale_mm: float = 2.0
     """Translation of the target per control step at action +-1."""
     action_rot_scale_deg: float = 1.0

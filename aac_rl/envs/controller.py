@@ -11,8 +11,8 @@ target in mm and deg:
   pull towards the nominal pose so that the search stays centred.
 
 Written with elementwise arithmetic only, so the same law runs on NumPy arrays inside the task
-(``residual_force`` action mode, where the agent rescales it) and on torch tensors inside the
-scripted baseline policy (:class:`~aac_rl.envs.scripted.ScriptedInsertion`).
+(the residual action modes, where the agent rescales it or adds to it) and on torch tensors
+inside the scripted baseline policy (:class:`~aac_rl.envs.scripted.ScriptedInsertion`).
 """
 
 from __future__ import annotations

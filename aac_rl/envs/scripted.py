@@ -7,7 +7,7 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from tensordict.utils import NestedKey
 
-from aac_rl.envs.config import PegInHoleConfig
+from aac_rl.envs.config import RESIDUAL_MODES, PegInHoleConfig
 from aac_rl.envs.controller import force_control_delta, force_control_gains
 
 
@@ -17,8 +17,8 @@ class ScriptedInsertion(TensorDictModuleBase):
     The controller (:mod:`aac_rl.envs.controller`) descends until the pegs push with
     ``force_target_n`` and complies laterally and in rotation with the contact force and
     torque, so the chamfer guides the pegs onto the (unobserved) true hole position. In the
-    ``residual_force`` action mode the env already runs this controller, and the baseline is
-    the zero residual.
+    residual action modes the env already runs this controller, and the baseline is the zero
+    residual.
 
     Works on any batch shape, e.g. ``env.rollout(200, policy=ScriptedInsertion(config))``.
 
@@ -33,7 +33,7 @@ class ScriptedInsertion(TensorDictModuleBase):
         config = config or PegInHoleConfig()
         self.in_keys = [observation_key]
         self.out_keys = [action_key]
-        self.residual = config.action_mode == "residual_force"
+        self.residual = config.action_mode in RESIDUAL_MODES
         gains = force_control_gains(config)
         for name, value in gains._asdict().items():
             self.register_buffer(name, torch.as_tensor(value, dtype=torch.float32))

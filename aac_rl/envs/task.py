@@ -208,7 +208,11 @@ class PegInHoleTask(composer.Task):
             delta = action * self._scale
         else:
             pd = force_control_delta(self._observation.astype(np.float64), *self._gains)
-            delta = np.clip(pd * (1.0 + action), -self._scale, self._scale)
+            if self.config.action_mode == "residual_force":
+                delta = pd * (1.0 + action)
+            else:  # residual_additive
+                delta = pd + action * self._scale
+            np.clip(delta, -self._scale, self._scale, out=delta)
         self._target += delta * self._to_si
         np.clip(self._target, self._target_low, self._target_high, out=self._target)
         # The intvelocity servos integrate ctrl into their target: this ramps the target

@@ -181,6 +181,25 @@ def test_residual_force_mode():
     assert td["next", "observation"][-1, 2] == pytest.approx(config.start_height_mm, abs=0.05)
 
 
+def test_residual_additive_mode():
+    config = PegInHoleConfig(action_mode="residual_additive", hole_noise_mm=0.0,
+                             init_rot_noise_deg=0.0)
+    env = make_env(config, seed=0)
+    # The zero residual is the same PD force controller as in residual_force mode.
+    td = env.rollout(200, policy=ScriptedInsertion(config))
+    forced = make_env(dataclasses.replace(config, action_mode="residual_force"), seed=0)
+    assert td["next", "success"][-1]
+    assert torch.equal(td["next", "observation"],
+                       forced.rollout(200, policy=ScriptedInsertion(config))["next", "observation"])
+    # In free space the controller only descends; a residual of +0.5 in x adds 1 mm per step
+    # sideways (the servo lags a step behind its target), which a rescaling of the
+    # controller's zero x step never does. Here the peg is pushed ~3 mm off the hole.
+    sideways = _constant(0.5, 0.0, 0.0, 0.0, 0.0, 0.0)
+    x = env.rollout(5, policy=sideways)["next", "observation"][:, 0]
+    assert (x.diff() > 0.4).all() and x[-1] > 2.5
+    assert (forced.rollout(5, policy=sideways)["next", "observation"][:, 0] == 0).all()
+
+
 def test_from_pixels_and_render():
     env = make_env(dataclasses.replace(PegInHoleConfig(), episode_steps=3), seed=0,
                    from_pixels=True)
