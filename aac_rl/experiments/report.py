@@ -172,6 +172,7 @@ def _legend(options: TableOptions) -> str:
         f"Over seeds: *final* = each seed's mean over its last {options.final_window} "
         f"evaluations, then mean ± std; *frames to {100 * options.success_threshold:g}% "
         "success* = first evaluation at or above it, mean ± std over the seeds that reach it; "
+        "*settled* = first evaluation from which a seed stays at or above it to the end; "
         "*drops* = evaluations below that rate after a seed first reached it, summed over seeds "
         "(in how many seeds; stability); "
         "*return spread* = std of all last-window returns of all seeds (stability); *IQM* = "

@@ -61,6 +61,19 @@ def frames_to_threshold(frames: np.ndarray, values: np.ndarray, threshold: float
     return np.where(reached.any(axis=1), frames[first], np.nan)
 
 
+def frames_to_settle(frames: np.ndarray, values: np.ndarray, threshold: float) -> np.ndarray:
+    """Per seed, the first evaluated frame count from which the metric stays at or above
+    ``threshold`` up to the last evaluation; NaN for a seed whose last evaluation is below it.
+    Unlike :func:`frames_to_threshold` it is not fooled by a lucky early evaluation, e.g. a
+    residual policy that starts out good, collapses while it learns, and recovers."""
+    frames = np.asarray(frames, dtype=float)
+    below = np.asarray(values, dtype=float) < threshold
+    n = below.shape[1]
+    last_below = np.where(below.any(axis=1), n - 1 - np.argmax(below[:, ::-1], axis=1), -1)
+    settled = last_below + 1
+    return np.where(settled < n, frames[np.minimum(settled, n - 1)], np.nan)
+
+
 def drops_after_threshold(values: np.ndarray, threshold: float) -> np.ndarray:
     """Per seed, how many evaluations after the first one that reaches ``threshold`` fall
     below it again (stability: a policy that has learnt the task and then forgets it); 0 for a

@@ -6,6 +6,8 @@ Columns, over the seeds of a row:
   then mean ± std over seeds;
 - frames to reach the success threshold (sample efficiency): mean ± std over the seeds that
   reach it, with how many did;
+- frames to settle at it: from which evaluation on the seed stays at or above it to the end
+  (sample efficiency without the luck of an early evaluation);
 - spread of the return over the last evaluations (stability): the std of all last-window
   returns of all seeds together, so a run that oscillates and seeds that disagree both widen it;
 - drops (stability): evaluations below the success threshold after a seed first reached it,
@@ -25,6 +27,7 @@ from aac_rl.experiments.results import Curves
 from aac_rl.experiments.stats import (
     bootstrap_ci,
     drops_after_threshold,
+    frames_to_settle,
     frames_to_threshold,
     interquartile_mean,
     last_window,
@@ -62,6 +65,7 @@ def columns(options: TableOptions) -> list[str]:
     return [
         "run", "seeds", "frames", "final success", "final return",
         f"frames to {100 * options.success_threshold:g}% success",
+        f"settled at {100 * options.success_threshold:g}% (frames)",
         f"drops below {100 * options.success_threshold:g}% (seeds)",
         "return spread (last evals)", f"IQM return [{level} CI]", f"IQM success [{level} CI]",
     ]
@@ -74,14 +78,15 @@ def table_row(label: str, curves: Curves, options: TableOptions, *, efficiency: 
     returns = last_window(curves[RETURN], options.final_window)
     seeds = len(curves.seeds)
     if efficiency:
-        reached = frames_to_threshold(curves.frames, curves[SUCCESS], options.success_threshold)
-        hits = reached[~np.isnan(reached)]
-        to_threshold = (f"{_mean_std(hits, '.3g')} ({hits.size}/{seeds})" if hits.size
-                        else f"not reached (0/{seeds})")
+        threshold = options.success_threshold
+        to_threshold = _frames(frames_to_threshold(curves.frames, curves[SUCCESS], threshold),
+                               "not reached")
+        settled = _frames(frames_to_settle(curves.frames, curves[SUCCESS], threshold),
+                          "not settled")
         drops = drops_after_threshold(curves[SUCCESS], options.success_threshold)
         dropped = f"{drops.sum()} ({np.count_nonzero(drops)}/{seeds})"
     else:
-        to_threshold = dropped = "n/a (test)"
+        to_threshold = settled = dropped = "n/a (test)"
     finished = "" if curves.finished == seeds else f" ({curves.finished} finished)"
     return [
         label,
@@ -90,6 +95,7 @@ def table_row(label: str, curves: Curves, options: TableOptions, *, efficiency: 
         _mean_std(success.mean(axis=1), ".2f"),
         _mean_std(returns.mean(axis=1), ".2f"),
         to_threshold,
+        settled,
         dropped,
         f"{returns.std():.2f}",
         _iqm(returns, options),
@@ -101,6 +107,14 @@ def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     lines += ["| " + " | ".join(row) + " |" for row in rows]
     return "\n".join(lines) + "\n"
+
+
+def _frames(per_seed: np.ndarray, missing: str) -> str:
+    """Frame counts of the seeds that have one (NaN: none), as mean ± std (k/seeds)."""
+    hits = per_seed[~np.isnan(per_seed)]
+    if not hits.size:
+        return f"{missing} (0/{per_seed.size})"
+    return f"{_mean_std(hits, '.0f')} ({hits.size}/{per_seed.size})"
 
 
 def _mean_std(values: np.ndarray, fmt: str) -> str:

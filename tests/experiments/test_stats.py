@@ -5,6 +5,7 @@ import pytest
 
 from aac_rl.experiments.stats import (
     bootstrap_ci,
+    frames_to_settle,
     frames_to_threshold,
     interquartile_mean,
     last_window,
@@ -37,6 +38,14 @@ def test_frames_to_threshold_per_seed():
     success = np.array([[0.0, 0.8, 0.5, 1.0], [0.0, 0.2, 0.4, 0.6], [0.9, 1.0, 1.0, 1.0]])
     reached = frames_to_threshold(frames, success, 0.8)
     np.testing.assert_array_equal(reached, [200, np.nan, 100])
+
+
+def test_frames_to_settle_ignores_an_early_lucky_evaluation():
+    frames = np.array([100, 200, 300, 400])
+    success = np.array([[1.0, 0.0, 0.9, 1.0], [0.0, 0.2, 0.4, 0.6], [0.9, 1.0, 1.0, 1.0],
+                        [1.0, 1.0, 1.0, 0.5]])
+    settled = frames_to_settle(frames, success, 0.8)
+    np.testing.assert_array_equal(settled, [300, np.nan, 100, np.nan])
 
 
 def test_last_window():

@@ -22,6 +22,7 @@ def test_row_statistics():
     assert row["final success"] == "0.85 ± 0.15"      # seeds: mean(1, 1), mean(0.6, 0.8)
     assert row["final return"] == "0.25 ± 1.75"       # seeds: mean(1, 3) = 2, mean(-2, -1)
     assert row["frames to 80% success"] == "400 ± 100 (2/2)"  # first at 300 and at 500
+    assert row["settled at 80% (frames)"] == "400 ± 100 (2/2)"  # neither drops again
     assert row["drops below 80% (seeds)"] == "0 (0/2)"
     assert row["return spread (last evals)"] == f"{np.std([1.0, 3.0, -2.0, -1.0]):.2f}"
     # IQM of (1, 3, -2, -1): mean of the middle two, (-1 + 1) / 2.
@@ -48,6 +49,9 @@ def test_drops_count_the_evaluations_lost_after_reaching_the_threshold():
     options = TableOptions(bootstrap_resamples=10)
     row = dict(zip(columns(options), table_row("x", c, options)))
     assert row["drops below 80% (seeds)"] == "2 (1/3)"  # seed 0 twice; seed 2 never reached it
+    # Seed 0 ends below 80%: not settled; seed 1 settles at its 4th evaluation (frame 4).
+    assert row["settled at 80% (frames)"] == "4 ± 0 (1/3)"
+    assert row["frames to 80% success"] == "3 ± 1 (2/3)"  # seed 0 first at 2, seed 1 at 4
 
 
 def test_markdown_layout():
