@@ -56,20 +56,9 @@ def test_importance_weights_decide_which_samples_count():
     assert weighted > unweighted
 
 
-@pytest.fixture(scope="module")
-def env():
-    return GymEnv("Pendulum-v1")
-
-
 @pytest.fixture
-def loss(env):
-    torch.manual_seed(0)
-    config = AdInfoHRLConfig(
-        num_options=NUM_OPTIONS,
-        hidden_sizes=(32, 32),
-        option_hidden_sizes=(32, 32),
-    )
-    return make_adinfohrl_agent(config, env).loss
+def loss(tiny_agent):
+    return tiny_agent(NUM_OPTIONS).loss
 
 
 def _sample(batch: int = 32, terminated: bool = False) -> TensorDict:

@@ -12,28 +12,15 @@ from aac_rl.hrl import (
     OPTION_KEY,
     OPTION_LOGITS_KEY,
     OPTION_STEPS_LEFT_KEY,
-    AdInfoHRLConfig,
     OptionActor,
-    make_adinfohrl_agent,
 )
 
 NUM_OPTIONS = 3
 
 
-@pytest.fixture(scope="module")
-def env():
-    return GymEnv("Pendulum-v1")
-
-
 @pytest.fixture
-def agent(env):
-    torch.manual_seed(0)
-    config = AdInfoHRLConfig(
-        num_options=NUM_OPTIONS,
-        hidden_sizes=(32, 32),
-        option_hidden_sizes=(32, 32),
-    )
-    return make_adinfohrl_agent(config, env)
+def agent(tiny_agent):
+    return tiny_agent(NUM_OPTIONS)
 
 
 def _state(batch: int, steps_left: int = 0) -> TensorDict:
