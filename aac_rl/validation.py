@@ -62,6 +62,14 @@ def check_layer_sizes(name: str, sizes: Any) -> None:
         raise ValueError(f"{name}={sizes!r} is invalid; allowed: a non-empty list of ints >= 1")
 
 
+def check_scales(name: str, scales: Any) -> None:
+    """A (possibly empty) tuple of finite numbers > 0, e.g. per-entry observation scales."""
+    if not isinstance(scales, tuple) or not all(
+        is_number(s) and math.isfinite(s) and s > 0 for s in scales
+    ):
+        raise ValueError(f"{name}={scales!r} is invalid; allowed: a list of finite numbers > 0")
+
+
 def from_mapping(cls: type[T], mapping: Mapping[str, Any]) -> T:
     """Build the dataclass ``cls`` from a mapping, rejecting keys that are not its fields.
 

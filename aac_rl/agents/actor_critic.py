@@ -14,6 +14,7 @@ from typing import Any
 import torch
 from tensordict import NestedKey, TensorDict, TensorDictBase
 from tensordict.nn import TensorDictSequential
+from torchrl.data import Composite
 from torchrl.envs import EnvBase, Transform
 from torchrl.modules import AdditiveGaussianModule
 from torchrl.objectives import DDPGLoss, LossModule
@@ -28,6 +29,7 @@ from aac_rl.agents.builders import (
     make_target_updater,
 )
 from aac_rl.agents.config import ActorCriticConfig
+from aac_rl.agents.observation import make_observation_scaling
 
 LossFn = Callable[[TensorDictBase], tuple[torch.Tensor, dict]]
 
@@ -51,8 +53,10 @@ class ActorCriticAgent:
         target_updater: TargetNetUpdater,
         actor_optimizer: torch.optim.Optimizer,
         critic_optimizer: torch.optim.Optimizer,
+        observation_spec: Composite,
     ) -> None:
         self.config = config
+        self._observation_spec = observation_spec
         self.policy = policy
         self.exploration_module = exploration_module
         self.exploration_policy = TensorDictSequential(policy, exploration_module)
@@ -75,8 +79,11 @@ class ActorCriticAgent:
         return list(self.loss.in_keys)
 
     def env_transforms(self) -> list[Transform]:
-        """Per-step state the policy needs from the env: none for these agents."""
-        return []
+        """The observation scaling of ``config.observation_scale`` (none when it is empty):
+        the networks were built for the scaled observation."""
+        return make_observation_scaling(
+            self.config.observation_scale, self._observation_spec, self.config.observation_key
+        )
 
     def observe(self, batch: TensorDictBase) -> None:
         """Off-policy: collected data only reaches the agent through the replay buffer."""
@@ -134,6 +141,9 @@ def make_actor_critic_agent(
 ) -> ActorCriticAgent:
     """Build a DDPG, TD3 or AAC agent for ``env``'s specs from one algorithm description."""
     action_spec = env_action_spec(env).to(device)
+    observation_spec = env.observation_spec_unbatched
+    # a scale that does not fit the env fails here, before any network is built
+    make_observation_scaling(config.observation_scale, observation_spec, config.observation_key)
     actor, critics = make_networks(config, env)
     actor = actor.to(device)
     critics = [critic.to(device) for critic in critics]
@@ -147,4 +157,5 @@ def make_actor_critic_agent(
         target_updater=make_target_updater(config, loss),
         actor_optimizer=actor_optimizer,
         critic_optimizer=critic_optimizer,
+        observation_spec=observation_spec,
     )

@@ -62,6 +62,7 @@ def make_networks(
         action_spec,
         config.hidden_sizes,
         observation_key=config.observation_key,
+        last_layer_init=config.actor_last_layer_init,
     )
     num_critics = 1 if config.algo == "ddpg" else 2
     critics = [

@@ -25,6 +25,7 @@ from aac_rl.validation import (
     check_int,
     check_layer_sizes,
     check_range,
+    check_scales,
     from_mapping,
 )
 
@@ -96,6 +97,14 @@ class ActorCriticConfig:
     read from the env's observation spec. The actor never sees them."""
     observation_key: str = "observation"
     """The policy's (and critic's) observation entry."""
+    observation_scale: tuple[float, ...] = ()
+    """Fixed per-entry divisors of the observation before any network sees it (TorchRL's
+    ``ObservationNorm`` on the agent's envs, :mod:`aac_rl.agents.observation`); empty: the
+    env's units as they are."""
+    actor_last_layer_init: float | None = None
+    """Draw the actor's output layer from U(-w, w) (DDPG: 3e-3) so the untrained policy acts
+    near 0; ``0`` makes it exactly 0 — in the residual action modes, the PD controller alone.
+    ``None``: PyTorch's default."""
 
     def __post_init__(self) -> None:
         for name, choices in _CHOICES.items():
@@ -112,6 +121,10 @@ class ActorCriticConfig:
             raise ValueError(
                 f"critic_inputs={self.critic_inputs!r} is invalid; allowed: non-empty key names"
             )
+        self.observation_scale = tuple(self.observation_scale)
+        check_scales("observation_scale", self.observation_scale)
+        if self.actor_last_layer_init is not None:
+            check_range("actor_last_layer_init", self.actor_last_layer_init, 0.0, 1.0)
         check_range("actor_lr", self.actor_lr, 0.0, low_open=True)
         check_range("critic_lr", self.critic_lr, 0.0, low_open=True)
         check_range("gamma", self.gamma, 0.0, 1.0)

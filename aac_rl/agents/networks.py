@@ -27,8 +27,16 @@ def make_actor(
     observation_key: str = "observation",
     action_key: str = "action",
     activation: type[nn.Module] = nn.ReLU,
+    last_layer_init: float | None = None,
 ) -> TensorDictSequential:
-    """A deterministic MLP policy whose output is tanh-squashed onto ``action_spec``'s bounds."""
+    """A deterministic MLP policy whose output is tanh-squashed onto ``action_spec``'s bounds.
+
+    ``last_layer_init=w`` draws the output layer's weights and biases from U(-w, w) (DDPG,
+    Lillicrap et al.: 3e-3) so that the untrained policy acts near the centre of the action
+    box (``0``: exactly at it; the gradient still reaches the output layer, whose input is
+    non-zero, and the hidden layers from the first actor step on); ``None`` keeps PyTorch's
+    default initialisation.
+    """
     action_dim = action_spec.shape[-1]
     body = MLP(
         in_features=observation_dim,
@@ -36,6 +44,10 @@ def make_actor(
         num_cells=list(hidden_sizes),
         activation_class=activation,
     )
+    if last_layer_init is not None:
+        output_layer = body[-1]
+        nn.init.uniform_(output_layer.weight, -last_layer_init, last_layer_init)
+        nn.init.uniform_(output_layer.bias, -last_layer_init, last_layer_init)
     return TensorDictSequential(
         TensorDictModule(body, in_keys=[observation_key], out_keys=["action_logits"]),
         TanhModule(in_keys=["action_logits"], out_keys=[action_key], spec=action_spec),

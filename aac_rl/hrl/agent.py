@@ -25,13 +25,14 @@ import torch
 from tensordict import NestedKey, TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModuleBase, TensorDictSequential
 from torch.distributions import Normal
-from torchrl.data import Bounded, LazyTensorStorage, ReplayBuffer
+from torchrl.data import Bounded, Composite, LazyTensorStorage, ReplayBuffer
 from torchrl.envs import EnvBase, Transform
 from torchrl.modules import AdditiveGaussianModule
 from torchrl.objectives import SoftUpdate
 
 from aac_rl.agents.builders import make_adam
 from aac_rl.agents.networks import make_actor, make_critic
+from aac_rl.agents.observation import make_observation_scaling
 from aac_rl.hrl.config import AdInfoHRLConfig
 from aac_rl.hrl.loss import AdInfoHRLLoss
 from aac_rl.hrl.option_actor import (
@@ -58,8 +59,10 @@ class AdInfoHRLAgent:
         loss: AdInfoHRLLoss,
         action_spec: Bounded,
         device: torch.device,
+        observation_spec: Composite,
     ) -> None:
         self.config = config
+        self._observation_spec = observation_spec
         self.loss = loss
         self.device = device
         self.target_updater = SoftUpdate(loss, tau=config.tau)
@@ -107,8 +110,12 @@ class AdInfoHRLAgent:
         return list(self.loss.in_keys)
 
     def env_transforms(self) -> list[Transform]:
-        """Transforms the collector's and the evaluator's envs need: the option-state primer."""
-        return [self.policy.make_tensordict_primer()]
+        """Transforms the collector's and the evaluator's envs need: the observation scaling of
+        ``config.observation_scale`` (if any) and the option-state primer."""
+        scaling = make_observation_scaling(
+            self.config.observation_scale, self._observation_spec, OBSERVATION_KEY
+        )
+        return [*scaling, self.policy.make_tensordict_primer()]
 
     # ------------------------------------------------------------------ collection
     @torch.no_grad()
@@ -219,7 +226,12 @@ def make_adinfohrl_loss(
     """The loss with O independently initialised heads, twin critics and the option network."""
     action_dim = action_spec.shape[-1]
     heads = [
-        make_actor(observation_dim, action_spec, config.hidden_sizes)
+        make_actor(
+            observation_dim,
+            action_spec,
+            config.hidden_sizes,
+            last_layer_init=config.actor_last_layer_init,
+        )
         for _ in range(config.num_options)
     ]
     critics = [
@@ -259,5 +271,8 @@ def make_adinfohrl_agent(
     action_spec = env.action_spec
     if not isinstance(action_spec, Bounded):
         raise ValueError(f"env's action_spec must be Bounded, got {type(action_spec).__name__}")
+    make_observation_scaling(config.observation_scale, env.observation_spec_unbatched,
+                             OBSERVATION_KEY)  # a scale that does not fit fails here
     loss = make_adinfohrl_loss(config, observation_spec.shape[-1], action_spec)
-    return AdInfoHRLAgent(config, loss.to(device), action_spec.to(device), device)
+    return AdInfoHRLAgent(config, loss.to(device), action_spec.to(device), device,
+                          env.observation_spec_unbatched)

@@ -17,12 +17,14 @@ from aac_rl.validation import (
     check_int,
     check_layer_sizes,
     check_range,
+    check_scales,
     from_mapping,
 )
 
 Objective = Literal["paper", "authors_code"]
 OBJECTIVES: tuple[str, ...] = get_args(Objective)
 _HIDDEN_SIZES_FIELDS: tuple[str, ...] = ("hidden_sizes", "option_hidden_sizes")
+_TUPLE_FIELDS: tuple[str, ...] = (*_HIDDEN_SIZES_FIELDS, "observation_scale")
 _POSITIVE_INT_FIELDS: tuple[str, ...] = (
     "batch_size",
     "policy_delay",
@@ -93,13 +95,19 @@ class AdInfoHRLConfig:
     """Weight of the perturbation-consistency KL term."""
     perturbation: float = 0.04
     """Relative scale ε of the input perturbation: x + ε·|x|·N(0, 1)."""
+    observation_scale: tuple[float, ...] = ()
+    """Fixed per-entry divisors of the observation before any network sees it (as for the
+    actor-critic agents, :mod:`aac_rl.agents.observation`); empty: the env's units."""
+    actor_last_layer_init: float | None = None
+    """Draw each option policy's output layer from U(-w, w) (DDPG: 3e-3; 0: exactly zero
+    actions before training); ``None``: PyTorch's default."""
     objective: Objective = "paper"
     """``"paper"`` maximises the weighted mutual information (batch means throughout);
     ``"authors_code"`` reproduces the official code as written (opposite sign of the
     information term, batch sums for the conditional entropy and the KL term)."""
 
     def __post_init__(self) -> None:
-        for name in _HIDDEN_SIZES_FIELDS:  # lists from YAML / Hydra become tuples
+        for name in _TUPLE_FIELDS:  # lists from YAML / Hydra become tuples
             value = getattr(self, name)
             if isinstance(value, Iterable) and not isinstance(value, str):
                 setattr(self, name, tuple(value))
@@ -121,6 +129,9 @@ class AdInfoHRLConfig:
         check_range("tau", self.tau, 0.0, 1.0, low_open=True)
         for name in _NON_NEGATIVE_FLOAT_FIELDS:
             check_range(name, getattr(self, name), 0.0)
+        check_scales("observation_scale", self.observation_scale)
+        if self.actor_last_layer_init is not None:
+            check_range("actor_last_layer_init", self.actor_last_layer_init, 0.0, 1.0)
 
     @classmethod
     def from_dict(cls, mapping: Mapping[str, Any]) -> AdInfoHRLConfig:

@@ -5,7 +5,8 @@ import json
 import pytest
 
 from aac_rl.train.config import Experiment, load_config
-from aac_rl.train.trainer import train
+from aac_rl.train.evaluate_checkpoint import evaluate_checkpoint
+from aac_rl.train.trainer import EVAL_SEED_OFFSET, train
 
 
 def _run(overrides, **kwargs):
@@ -86,3 +87,17 @@ def test_option_network_metrics_reach_the_logger(tiny_overrides, tmp_path):
     logged = {str(path.relative_to(scalars)) for path in scalars.rglob("*.csv")}
     assert {"train/loss_qvalue.csv", "train/loss_option.csv", "train/option_marginal/0.csv",
             "train/option_marginal/1.csv"} <= logged, sorted(logged)
+
+
+def test_the_agents_observation_scaling_travels_with_its_checkpoint(tiny_overrides, tmp_path):
+    """`aac-rl evaluate` on the run's env and seed replays the run's last evaluation: the
+    evaluator's env scales the observation as the trainer's did (unscaled, the same weights
+    act differently)."""
+    scale = "algo.observation_scale=[2,2,20,5,5,5,5,5,10,0.2,0.2,0.2]"
+    _run(tiny_overrides("algo=td3", scale, "algo.actor_last_layer_init=0", run="scaled"))
+    last = _evals(tmp_path / "scaled")[-1]
+    seed = f"seed={0 + EVAL_SEED_OFFSET}"  # the run's seed is 0
+    cfg = load_config("evaluate", [f"checkpoint={tmp_path / 'scaled'}", "episodes=2", seed])
+    replayed = evaluate_checkpoint(cfg, use_run_env=True)
+    for name in ("eval/success_rate", "eval/mean_return", "eval/mean_peak_force"):
+        assert replayed[name] == pytest.approx(last[name], rel=1e-6), name
