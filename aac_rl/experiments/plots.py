@@ -41,8 +41,28 @@ class Panel:
     series: Sequence[Series]
 
 
-def plot_panels(panels: Sequence[Panel], metric: str, path: Path, *, title: str) -> Path:
-    """Draw ``panels`` side by side, ``metric`` (mean ± std over seeds) against frames."""
+def mean_and_band(
+    values: np.ndarray, bounds: tuple[float, float] | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean over seeds (axis 0) and the ±1 std band, clipped to the metric's ``bounds`` (a
+    success rate's band would otherwise leave [0, 1] wherever seeds disagree)."""
+    mean, std = values.mean(axis=0), values.std(axis=0)
+    low, high = mean - std, mean + std
+    if bounds is not None:
+        low, high = np.clip(low, *bounds), np.clip(high, *bounds)
+    return mean, low, high
+
+
+def plot_panels(
+    panels: Sequence[Panel],
+    metric: str,
+    path: Path,
+    *,
+    title: str,
+    bounds: tuple[float, float] | None = None,
+) -> Path:
+    """Draw ``panels`` side by side, ``metric`` (mean ± std over seeds, the band clipped to
+    ``bounds``) against frames."""
     keys = list(dict.fromkeys(s.color_key for p in panels for s in p.series))
     colors = dict(zip(keys, plt.get_cmap("tab10").colors * (len(keys) // 10 + 1)))
     width = max(4.2 * len(panels), 6.0)
@@ -54,11 +74,11 @@ def plot_panels(panels: Sequence[Panel], metric: str, path: Path, *, title: str)
             if series.kind == "test":
                 frames = np.array([0.0, series.span or 1.0])
                 values = np.repeat(values, 2, axis=1)
-            mean, std = values.mean(axis=0), values.std(axis=0)
+            mean, low, high = mean_and_band(values, bounds)
             color = colors[series.color_key]
             ax.plot(frames, mean, LINESTYLES[series.kind], color=color,
                     label=f"{series.label} (n={values.shape[0]})")
-            ax.fill_between(frames, mean - std, mean + std, color=color, alpha=0.2, linewidth=0)
+            ax.fill_between(frames, low, high, color=color, alpha=0.2, linewidth=0)
         ax.set_title(panel.title, fontsize=10)
         ax.set_xlabel("frames")
         ax.grid(alpha=0.3)

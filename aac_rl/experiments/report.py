@@ -139,7 +139,8 @@ def _figures(panels: Sequence[Panel], metrics: Sequence[str], out: Path, stem: s
              ) -> list[Path]:
     if not any(panel.series for panel in panels):
         return []  # nothing evaluated yet
-    return [plot_panels(panels, metric, out / f"{stem}_{metric.split('/')[-1]}.png", title=title)
+    return [plot_panels(panels, metric, out / f"{stem}_{metric.split('/')[-1]}.png", title=title,
+                        bounds=(0.0, 1.0) if metric == SUCCESS else None)
             for metric in metrics]
 
 

@@ -1,8 +1,10 @@
 """`aac-rl plot` on a synthetic suite folder: figures, table, partial runs."""
 
 import matplotlib.image
+import numpy as np
 import pytest
 
+from aac_rl.experiments.plots import mean_and_band
 from aac_rl.experiments.report import ReportConfig, make_report
 
 
@@ -63,3 +65,13 @@ def test_max_frames_compares_runs_at_an_equal_budget(synthetic_suite, tmp_path):
     assert table.count("| td3 | 3 |") == 2  # both settings; seed 2 has reached 300 frames
     with pytest.raises(ValueError, match="max_frames=0 is invalid"):
         ReportConfig.from_dict({"suite_dir": str(synthetic_suite), "max_frames": 0})
+
+
+def test_a_success_rates_band_stays_within_zero_and_one():
+    seeds = np.array([[0.0, 1.0], [1.0, 1.0], [1.0, 0.0]])  # 3 seeds x 2 evaluations
+    mean, low, high = mean_and_band(seeds, bounds=(0.0, 1.0))
+    np.testing.assert_allclose(mean, [2 / 3, 2 / 3])
+    np.testing.assert_allclose(high, [1.0, 1.0])  # mean + std = 1.14 unclipped
+    np.testing.assert_allclose(low, [2 / 3 - np.sqrt(2) / 3] * 2)
+    _, _, unbounded_high = mean_and_band(seeds)  # e.g. a return: not clipped
+    np.testing.assert_allclose(unbounded_high, [2 / 3 + np.sqrt(2) / 3] * 2)
