@@ -34,6 +34,9 @@ class Progress:
     seconds: dict[str, float] = field(default_factory=dict)
     """Wall seconds per phase (collect, update, ...), summed over every process that worked
     on the run, so a resumed or extended run reports its whole cost."""
+    learning: dict[str, list[float]] = field(default_factory=dict)
+    """``train/*`` metric -> [sum, count] over the batches since the last evaluation; the
+    means join that evaluation's row of ``metrics.jsonl``."""
 
 
 def checkpoint_path(path: str | os.PathLike) -> Path:

@@ -125,11 +125,12 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
                 with timers("update"):
                     update_metrics = agent.update(sample)
                 progress.updates += 1
-            if logger is not None:
-                learnt = [update_metrics] if due > 0 else []
-                learnt += [observe_metrics] if observe_metrics is not None else []
-                for metrics in learnt:
-                    for name, value in _scalars(metrics):
+            learnt = [update_metrics] if due > 0 else []
+            learnt += [observe_metrics] if observe_metrics is not None else []
+            for metrics in learnt:
+                for name, value in _scalars(metrics):
+                    _accumulate(progress.learning, f"train/{name}", value)
+                    if logger is not None:
                         logger.log_scalar(f"train/{name}", value, step=progress.frames)
 
             if progress.frames >= progress.next_eval and run.eval_episodes > 0:
@@ -142,7 +143,8 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
                         max_steps=experiment.env.episode_steps,
                     )
                 last_eval = result.as_metrics()
-                _record(run_dir, logger, progress.frames, {**last_eval, **timers.as_metrics()})
+                _record(run_dir, logger, progress.frames, {**last_eval, **timers.as_metrics()},
+                        learning=_pop_means(progress.learning))
                 progress.next_eval += run.eval_every
                 bar.set_postfix(
                     success=f"{result.success_rate:.2f}", ret=f"{result.mean_return:.2f}"
@@ -203,9 +205,26 @@ def _scalars(metrics) -> Iterator[tuple[str, float]]:
             yield from ((f"{name}/{i}", float(v)) for i, v in enumerate(value.flatten()))
 
 
-def _record(run_dir: Path, logger, frames: int, metrics: dict[str, float]) -> None:
+def _accumulate(sums: dict[str, list[float]], name: str, value: float) -> None:
+    total = sums.setdefault(name, [0.0, 0])
+    total[0] += value
+    total[1] += 1
+
+
+def _pop_means(sums: dict[str, list[float]]) -> dict[str, float]:
+    """The mean of each accumulated metric; empties the accumulator."""
+    means = {name: total / count for name, (total, count) in sums.items()}
+    sums.clear()
+    return means
+
+
+def _record(run_dir: Path, logger, frames: int, metrics: dict[str, float],
+            learning: dict[str, float] | None = None) -> None:
+    """One row of ``metrics.jsonl``: ``metrics`` (also logged) and the ``learning`` means of the
+    ``train/*`` scalars since the last row (the logger has already had each value), so that
+    ``aac-rl plot`` can draw, e.g., the critic's estimates beside the success rate."""
     with open(run_dir / METRICS_NAME, "a") as file:
-        file.write(json.dumps({"frames": frames, **metrics}) + "\n")
+        file.write(json.dumps({"frames": frames, **metrics, **(learning or {})}) + "\n")
     if logger is not None:
         for name, value in metrics.items():
             logger.log_scalar(name, value, step=frames)

@@ -44,8 +44,18 @@ def _eval_summary(summary):
     return json.dumps(kept, sort_keys=True)
 
 
-def test_killed_and_resumed_run_equals_uninterrupted_run(tiny_overrides, tmp_path, monkeypatch):
-    whole = _run(tiny_overrides("total_frames=300", run="whole"))
+@pytest.mark.parametrize(
+    ("eval_every", "dying_eval"),
+    [
+        (100, 3),  # evaluations on the checkpoints (100, 200, 300): killed in the last segment
+        (150, 2),  # evaluations between them: the learning means since 150 are checkpointed
+    ],
+)
+def test_killed_and_resumed_run_equals_uninterrupted_run(
+    tiny_overrides, tmp_path, monkeypatch, eval_every, dying_eval
+):
+    settings = ("total_frames=300", f"eval_every={eval_every}")
+    whole = _run(tiny_overrides(*settings, run="whole"))
 
     # Kill the second run in the middle of its last segment, after it logged an evaluation
     # that the resumed run must redo rather than duplicate.
@@ -56,19 +66,31 @@ def test_killed_and_resumed_run_equals_uninterrupted_run(tiny_overrides, tmp_pat
     def evaluate_then_die(*args, **kwargs):
         calls.append(1)
         result = real_evaluate(*args, **kwargs)
-        if len(calls) == 3:
+        if len(calls) == dying_eval:
             trainer._record(tmp_path / "cut", None, 250, result.as_metrics())
             raise KeyboardInterrupt
         return result
 
     monkeypatch.setattr(trainer, "evaluate", evaluate_then_die)
     with pytest.raises(KeyboardInterrupt):
-        _run(tiny_overrides("total_frames=300", run="cut"))
+        _run(tiny_overrides(*settings, run="cut"))
     monkeypatch.setattr(trainer, "evaluate", real_evaluate)
-    resumed = _run(tiny_overrides("total_frames=300", run="cut"), resume=True)
+    resumed = _run(tiny_overrides(*settings, run="cut"), resume=True)
 
     assert _evals(tmp_path / "cut") == _evals(tmp_path / "whole")
     assert _eval_summary(resumed) == _eval_summary(whole)
+
+
+def test_each_evaluation_row_carries_the_learning_means_since_the_last(tiny_overrides, tmp_path):
+    _run(tiny_overrides("algo=td3", "logger=csv", run="means"))
+    rows = _evals(tmp_path / "means")
+    # updates start at 50 frames: each row averages the batches since the previous row
+    assert {"train/loss_critic", "train/pred_value", "train/loss_actor"} <= rows[0].keys()
+    logged = tmp_path / "means/logs/means/scalars/train/pred_value.csv"
+    steps_values = [tuple(map(float, line.split(","))) for line in logged.read_text().split()]
+    for row, (low, high) in zip(rows, [(0, 100), (100, 200)]):
+        window = [value for step, value in steps_values if low < step <= high]
+        assert row["train/pred_value"] == pytest.approx(sum(window) / len(window))
 
 
 def test_resuming_a_finished_segment_keeps_the_last_evaluation(tiny_overrides, tmp_path):
