@@ -29,9 +29,9 @@ class Agent(Protocol):
         (half the sampling cost of storing every entry the env and the collector write)."""
 
     def env_transforms(self) -> list[Transform]:
-        """Transforms the policy needs on its env, e.g. a primer for state carried between steps.
-
-        Actor-critic agents need none; adInfoHRL carries its option and hold counter.
+        """Transforms the policy needs on its env: the observation scaling its networks were
+        built for (``observation_scale``, if any) and, for adInfoHRL, the primer of the option
+        and hold counter it carries between steps.
         """
 
     def observe(self, batch: TensorDictBase) -> TensorDictBase | None:
