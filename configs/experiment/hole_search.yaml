@@ -1,11 +1,11 @@
 # A single-peg task with headroom (docs/RESULTS.md, "Hole search"): the hole lies up to ±3 mm
 # off its nominal position, beyond the 2.5 mm the chamfer can guide the peg from, so the PD
-# force controller alone inserts in about half the episodes (77.5% of 40, 50% of the 20
-# evaluation episodes). The action adds to the controller (paper eq. 7, residual_additive), so
+# force controller alone inserts in about half the episodes (77.5% of 40; 50-60% of each
+# seed's 20 evaluation episodes). The action adds to the controller (paper eq. 7, residual_additive), so
 # a policy can search sideways; the actor starts as exactly the controller (zero output layer)
 # and reads the observation in units of order one (fixed scales: mm / 2, depth / 20 mm,
 # deg / 5, N / 5, Fz / 10, Nm / 0.2). DDPG, TD3 and AAC (K = 5), 3 seeds, 4e4 frames: a TD3 pilot
-# reached 100% success at 1.1e4 frames. ~1.2 h on 2 cores.
+# reached 100% success at 1.1e4 frames. 1.0 h on 2 cores (measured, docs/RESULTS.md).
 #   aac-rl suite experiment=hole_search jobs=2
 #   aac-rl plot suite_dir=suites/hole_search
 name: hole_search
