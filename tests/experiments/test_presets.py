@@ -16,7 +16,7 @@ RUNS = {  # as in docs/experiments.md, Presets
     "paper_curves": 405,
     "paper_transfer": 580,
     "paper_single": 36,
-    "hole_search": 9,
+    "hole_search": 15,
 }
 COMPOSED_HERE = ("smoke", "paper_single", "hole_search")  # the others take ~1 min each
 
