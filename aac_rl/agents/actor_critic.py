@@ -8,13 +8,12 @@ critic-snapshot ring for AAC.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import torch
 from tensordict import NestedKey, TensorDict, TensorDictBase
 from tensordict.nn import TensorDictSequential
-from torchrl.data import Composite
 from torchrl.envs import EnvBase, Transform
 from torchrl.modules import AdditiveGaussianModule
 from torchrl.objectives import DDPGLoss, LossModule
@@ -53,10 +52,10 @@ class ActorCriticAgent:
         target_updater: TargetNetUpdater,
         actor_optimizer: torch.optim.Optimizer,
         critic_optimizer: torch.optim.Optimizer,
-        observation_spec: Composite,
+        observation_scaling: Sequence[Transform] = (),
     ) -> None:
         self.config = config
-        self._observation_spec = observation_spec
+        self._observation_scaling = list(observation_scaling)
         self.policy = policy
         self.exploration_module = exploration_module
         self.exploration_policy = TensorDictSequential(policy, exploration_module)
@@ -80,10 +79,9 @@ class ActorCriticAgent:
 
     def env_transforms(self) -> list[Transform]:
         """The observation scaling of ``config.observation_scale`` (none when it is empty):
-        the networks were built for the scaled observation."""
-        return make_observation_scaling(
-            self.config.observation_scale, self._observation_spec, self.config.observation_key
-        )
+        the networks were built for the scaled observation. Fresh copies: a transform belongs
+        to one env."""
+        return [transform.clone() for transform in self._observation_scaling]
 
     def observe(self, batch: TensorDictBase) -> None:
         """Off-policy: collected data only reaches the agent through the replay buffer."""
@@ -141,9 +139,10 @@ def make_actor_critic_agent(
 ) -> ActorCriticAgent:
     """Build a DDPG, TD3 or AAC agent for ``env``'s specs from one algorithm description."""
     action_spec = env_action_spec(env).to(device)
-    observation_spec = env.observation_spec_unbatched
     # a scale that does not fit the env fails here, before any network is built
-    make_observation_scaling(config.observation_scale, observation_spec, config.observation_key)
+    observation_scaling = make_observation_scaling(
+        config.observation_scale, env.observation_spec_unbatched, config.observation_key
+    )
     actor, critics = make_networks(config, env)
     actor = actor.to(device)
     critics = [critic.to(device) for critic in critics]
@@ -157,5 +156,5 @@ def make_actor_critic_agent(
         target_updater=make_target_updater(config, loss),
         actor_optimizer=actor_optimizer,
         critic_optimizer=critic_optimizer,
-        observation_spec=observation_spec,
+        observation_scaling=observation_scaling,
     )

@@ -55,10 +55,7 @@ def bootstrap_ci(
 def frames_to_threshold(frames: np.ndarray, values: np.ndarray, threshold: float) -> np.ndarray:
     """Per seed (row of ``values``), the first evaluated frame count at which the metric
     reaches ``threshold``; NaN for a seed that never does (sample efficiency)."""
-    frames = np.asarray(frames, dtype=float)
-    reached = np.asarray(values, dtype=float) >= threshold
-    first = np.argmax(reached, axis=1)
-    return np.where(reached.any(axis=1), frames[first], np.nan)
+    return _first_frame(frames, np.asarray(values, dtype=float) >= threshold)
 
 
 def frames_to_settle(frames: np.ndarray, values: np.ndarray, threshold: float) -> np.ndarray:
@@ -66,12 +63,16 @@ def frames_to_settle(frames: np.ndarray, values: np.ndarray, threshold: float) -
     ``threshold`` up to the last evaluation; NaN for a seed whose last evaluation is below it.
     Unlike :func:`frames_to_threshold` it is not fooled by a lucky early evaluation, e.g. a
     residual policy that starts out good, collapses while it learns, and recovers."""
+    above = np.asarray(values, dtype=float) >= threshold
+    # above from here to the end: a cumulative AND over the reversed evaluations
+    stays = np.flip(np.logical_and.accumulate(np.flip(above, axis=1), axis=1), axis=1)
+    return _first_frame(frames, stays)
+
+
+def _first_frame(frames: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """Per row of ``mask``, the frame count of its first True entry; NaN for a row without."""
     frames = np.asarray(frames, dtype=float)
-    below = np.asarray(values, dtype=float) < threshold
-    n = below.shape[1]
-    last_below = np.where(below.any(axis=1), n - 1 - np.argmax(below[:, ::-1], axis=1), -1)
-    settled = last_below + 1
-    return np.where(settled < n, frames[np.minimum(settled, n - 1)], np.nan)
+    return np.where(mask.any(axis=1), frames[np.argmax(mask, axis=1)], np.nan)
 
 
 def drops_after_threshold(values: np.ndarray, threshold: float) -> np.ndarray:

@@ -19,13 +19,14 @@ during that training, so only the draw of the target smoothing noise and next op
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import torch
 from tensordict import NestedKey, TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModuleBase, TensorDictSequential
 from torch.distributions import Normal
-from torchrl.data import Bounded, Composite, LazyTensorStorage, ReplayBuffer
+from torchrl.data import Bounded, LazyTensorStorage, ReplayBuffer
 from torchrl.envs import EnvBase, Transform
 from torchrl.modules import AdditiveGaussianModule
 from torchrl.objectives import SoftUpdate
@@ -59,10 +60,10 @@ class AdInfoHRLAgent:
         loss: AdInfoHRLLoss,
         action_spec: Bounded,
         device: torch.device,
-        observation_spec: Composite,
+        observation_scaling: Sequence[Transform] = (),
     ) -> None:
         self.config = config
-        self._observation_spec = observation_spec
+        self._observation_scaling = list(observation_scaling)
         self.loss = loss
         self.device = device
         self.target_updater = SoftUpdate(loss, tau=config.tau)
@@ -112,9 +113,7 @@ class AdInfoHRLAgent:
     def env_transforms(self) -> list[Transform]:
         """Transforms the collector's and the evaluator's envs need: the observation scaling of
         ``config.observation_scale`` (if any) and the option-state primer."""
-        scaling = make_observation_scaling(
-            self.config.observation_scale, self._observation_spec, OBSERVATION_KEY
-        )
+        scaling = [transform.clone() for transform in self._observation_scaling]
         return [*scaling, self.policy.make_tensordict_primer()]
 
     # ------------------------------------------------------------------ collection
@@ -271,8 +270,8 @@ def make_adinfohrl_agent(
     action_spec = env.action_spec
     if not isinstance(action_spec, Bounded):
         raise ValueError(f"env's action_spec must be Bounded, got {type(action_spec).__name__}")
-    make_observation_scaling(config.observation_scale, env.observation_spec_unbatched,
-                             OBSERVATION_KEY)  # a scale that does not fit fails here
+    scaling = make_observation_scaling(  # a scale that does not fit fails here
+        config.observation_scale, env.observation_spec_unbatched, OBSERVATION_KEY
+    )
     loss = make_adinfohrl_loss(config, observation_spec.shape[-1], action_spec)
-    return AdInfoHRLAgent(config, loss.to(device), action_spec.to(device), device,
-                          env.observation_spec_unbatched)
+    return AdInfoHRLAgent(config, loss.to(device), action_spec.to(device), device, scaling)
