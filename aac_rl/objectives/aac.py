@@ -22,7 +22,7 @@ from typing import Literal, get_args
 
 import torch
 from tensordict import TensorDictBase, TensorDictParams
-from tensordict.nn import TensorDictModule
+from tensordict.nn import TensorDictModule, TensorDictModuleBase
 from torchrl.data.tensor_specs import TensorSpec
 from torchrl.envs.utils import step_mdp
 from torchrl.objectives import TD3Loss
@@ -85,6 +85,24 @@ class AACLoss(TD3Loss):
         torch.Size([3, 2])
     """
 
+    # TD3Loss lists its outputs as a plain class attribute, which tensordict turns into the
+    # ``out_keys`` property (the setter that ``select_out_keys`` needs) only when the class
+    # holding the list is first instantiated: ``TensorDictModuleBase.__new__`` looks at
+    # ``cls.__dict__``, not at the bases. A subclass that inherits the list therefore sees a
+    # bare list until some TD3Loss has been built in the process. Declaring the property and
+    # its backing lists here, at class creation, makes AACLoss (and its subclasses) independent
+    # of that history. The outputs are TD3Loss's: the losses, the predicted and target values,
+    # the actor's Q value and the (snapshot-averaged) next-state value.
+    out_keys = TensorDictModuleBase.out_keys
+    _out_keys = _out_keys_apparent = [
+        "loss_actor",
+        "loss_qvalue",
+        "pred_value",
+        "state_action_value_actor",
+        "next_state_value",
+        "target_value",
+    ]
+
     snapshot_qvalue_network_params: TensorDictParams
 
     def __init__(
@@ -138,6 +156,20 @@ class AACLoss(TD3Loss):
         ring = initial_critic.expand(num_snapshots, *initial_critic.batch_size).clone()
         # no_convert keeps the leaves as buffers: checkpointed and moved, never optimised.
         self.snapshot_qvalue_network_params = TensorDictParams(ring, no_convert=True)
+
+    def reset_parameters_recursive(self) -> None:
+        """Re-initialises the networks and their targets as TD3Loss does, then the ring.
+
+        Every ring slot is refilled with the re-initialised snapshot source, the state a new
+        loss starts from; otherwise the target would still average the old critic.
+        """
+        super().reset_parameters_recursive()
+        with torch.no_grad():
+            self.snapshot_qvalue_network_params.update_(
+                self.snapshot_source_params.data.expand(
+                    self.snapshot_qvalue_network_params.batch_size
+                )
+            )
 
     @property
     def snapshot_source_params(self) -> TensorDictBase:
