@@ -164,12 +164,13 @@ class AACLoss(TD3Loss):
         loss starts from; otherwise the target would still average the old critic.
         """
         super().reset_parameters_recursive()
+        # Read from _modules as TD3Loss's reset does: attribute access to a target would warn
+        # that no target updater is associated, which is about training, not re-initialising.
+        prefix = "target_" if self.snapshot_source == "target" else ""
+        source = self._modules[f"{prefix}qvalue_network_params"].data
+        ring = self.snapshot_qvalue_network_params
         with torch.no_grad():
-            self.snapshot_qvalue_network_params.update_(
-                self.snapshot_source_params.data.expand(
-                    self.snapshot_qvalue_network_params.batch_size
-                )
-            )
+            ring.update_(source.expand(ring.batch_size))
 
     @property
     def snapshot_source_params(self) -> TensorDictBase:

@@ -342,10 +342,14 @@ def deactivate_vmap() -> None:
 
 @check
 def reset_parameters() -> None:
-    """``reset_parameters_recursive`` re-initialises the ring with the critics it comes from."""
+    """``reset_parameters_recursive`` re-initialises the ring with the critics it comes from,
+    without TD3Loss's training-time warning about a missing target updater."""
     aac, td3 = make_pair()
     for loss in (aac, td3):
-        seeded(loss.reset_parameters_recursive, seed=7)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            seeded(loss.reset_parameters_recursive, seed=7)
+        assert not caught, [str(w.message) for w in caught]
     assert_ring_holds_the_target(aac)
     assert_same_forward(aac, td3, make_batch())
 
