@@ -83,6 +83,9 @@ class AACLoss(TD3Loss):
         >>> updater = CriticSnapshotUpdater(loss, tau=0.005, snapshot_interval=1)
         >>> loss.snapshot_qvalue_network_params.batch_size
         torch.Size([3, 2])
+        >>> _ = loss.select_out_keys("loss_actor", "loss_qvalue")  # as on TD3Loss
+        >>> loss.out_keys
+        ['loss_actor', 'loss_qvalue']
     """
 
     # TD3Loss lists its outputs as a plain class attribute, which tensordict turns into the

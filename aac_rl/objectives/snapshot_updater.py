@@ -55,12 +55,20 @@ class CriticSnapshotUpdater(SoftUpdate):
                 f"loss_module must be an AACLoss, got {type(loss_module).__name__}."
             )
         check_int("snapshot_interval", snapshot_interval, 1)
+        if loss_module.snapshot_source == "online" and not loss_module.delay_actor:
+            # SoftUpdate would refuse it too ("no target parameters"); say which fields.
+            raise ValueError(
+                "an AACLoss with snapshot_source='online' and delay_actor=False keeps no "
+                "target network for CriticSnapshotUpdater to soft-update; use "
+                "delay_actor=True or snapshot_source='target'."
+            )
         super().__init__(loss_module, eps=eps, tau=tau)
         self.snapshot_interval = snapshot_interval
         self.counter = 0
 
     @property
     def num_snapshots_written(self) -> int:
+        """Snapshots written so far; the next one goes to slot ``num_snapshots_written % K``."""
         return self.counter // self.snapshot_interval
 
     def step(self) -> None:

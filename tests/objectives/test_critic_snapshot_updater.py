@@ -128,3 +128,7 @@ def test_bad_arguments_are_rejected(networks, action_spec):
             CriticSnapshotUpdater(loss, tau=TAU, snapshot_interval=interval)
     with pytest.raises(ValueError, match="tau or eps"):
         CriticSnapshotUpdater(loss, tau=TAU, eps=1 - TAU)
+    # online snapshots without a target actor: nothing to soft-update, said by field
+    no_targets = AACLoss(*networks(), action_spec=action_spec, delay_actor=False)
+    with pytest.raises(ValueError, match="delay_actor=False"):
+        CriticSnapshotUpdater(no_targets, tau=TAU)
