@@ -27,7 +27,7 @@ import torch
 from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictSequential
 from torch import nn
-from torchrl.data import Bounded
+from torchrl.data import Bounded, Composite
 from torchrl.modules import MLP, Actor, ValueOperator
 from torchrl.objectives import SoftUpdate, TD3Loss, ValueEstimators
 from torchrl.trainers import TargetNetUpdaterHook
@@ -133,6 +133,15 @@ def assert_same_forward(aac, td3, data: TensorDictBase, seed: int = 0) -> Tensor
     priority = td3.tensor_keys.priority
     assert_equal(aac_data[priority], td3_data[priority])
     return got
+
+
+def outcome(func: Callable) -> type | None:
+    """The type of what ``func`` raises (``None`` when it returns)."""
+    try:
+        func()
+    except Exception as error:  # noqa: BLE001 - the type is what is compared
+        return type(error)
+    return None
 
 
 def td3_step(loss, updater, optimizers, data: TensorDictBase, seed: int) -> TensorDictBase:
@@ -264,6 +273,41 @@ def selected_and_keyword_outputs_equal_td3() -> None:
 
 
 # --- outputs equal to TD3Loss ---------------------------------------------------------------
+
+
+@check
+def constructor_conventions() -> None:
+    """TD3Loss's other constructor arguments give TD3Loss's outputs, and the same refusals."""
+    data = make_batch()
+    for kwargs in (
+        {"loss_function": "l1"},
+        {"loss_function": "smooth_l1"},
+        {"policy_noise": 1.0, "noise_clip": 0.1},
+        {"delay_actor": False},
+    ):
+        assert_same_forward(*make_pair(**kwargs), data)
+    actor, critics, spec = make_networks()
+    # one critic module expanded to three (re-sampled: seeded alike); bounds; a Composite spec
+    aac = seeded(make_aac, copy.deepcopy(actor), copy.deepcopy(critics[0]), spec, num_qvalue_nets=3)
+    td3 = seeded(TD3Loss, actor, critics[0], action_spec=spec, num_qvalue_nets=3)
+    assert_same_forward(aac, td3, data)
+    for limits in ({"bounds": (-1.0, 1.0)}, {"action_spec": Composite(action=spec)}):
+        aac = AACLoss(
+            *copy.deepcopy((actor, critics)), num_snapshots=1, snapshot_source="target", **limits
+        )
+        assert_same_forward(aac, TD3Loss(actor, critics, **limits), data)
+    # a deep copy (as some pipelines make for evaluation) is the same loss
+    assert_same_forward(copy.deepcopy(aac), TD3Loss(actor, critics, action_spec=spec), data)
+    # neither or both of action_spec / bounds; TD3Loss's removed gamma argument
+    refused = (
+        {},
+        {"action_spec": spec, "bounds": (-1.0, 1.0)},
+        {"action_spec": spec, "gamma": 0.9},
+    )
+    for kwargs in refused:
+        aac_outcome = outcome(lambda: AACLoss(*copy.deepcopy((actor, critics)), **kwargs))
+        assert aac_outcome is not None, kwargs
+        assert aac_outcome is outcome(lambda: TD3Loss(actor, critics, **kwargs)), kwargs
 
 
 @check
@@ -520,15 +564,6 @@ def device_moves() -> None:
 
 
 # --- CriticSnapshotUpdater where SoftUpdate is accepted ---------------------------------------
-
-
-def outcome(func: Callable) -> type | None:
-    """The type of what ``func`` raises (``None`` when it returns)."""
-    try:
-        func()
-    except Exception as error:  # noqa: BLE001 - the type is what is compared
-        return type(error)
-    return None
 
 
 @check

@@ -30,6 +30,7 @@ GROUPS = {
         "selected_and_keyword_outputs_equal_td3",
     ],
     "outputs_keys_and_value_estimators": [
+        "constructor_conventions",
         "reductions",
         "prioritized_weights",
         "separate_losses",
