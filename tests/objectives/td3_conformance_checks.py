@@ -173,8 +173,8 @@ def assert_ring_holds_the_target(aac: AACLoss) -> None:
 def assert_no_td3loss_built_yet() -> None:
     """The state the defect needs: TD3Loss still holds its ``out_keys`` as a plain list.
 
-    tensordict replaces that list with a property on the first TD3Loss instantiation; a
-    subclass inheriting the list then broke ``select_out_keys`` until that had happened.
+    tensordict replaces that list with a property on the first TD3Loss instantiation; until
+    then, an AACLoss that inherited the list could not ``select_out_keys``.
     """
     declared = vars(TD3Loss)["out_keys"]
     assert isinstance(declared, list), (
