@@ -4,6 +4,14 @@ All three algorithms share the same loop (Fujimoto et al.'s TD3, with ``policy_d
 DDPG): a critic step on every replay sample, and every ``policy_delay`` critic steps an actor
 step followed by the target updater — Polyak targets for DDPG and TD3, Polyak targets plus the
 critic-snapshot ring for AAC.
+
+An agent is a *population* of N independent runs (N = 1 for a single run): its networks are
+stacked along a leading run dimension (:mod:`aac_rl.agents.batched`) inside the same TorchRL
+loss modules, a replay sample is ``[N, B]`` (each run's own transitions) and one optimiser
+step updates every run. The runs stay independent because every operation is per run: the
+losses are computed per element (``reduction="none"``), averaged over each run's batch and
+*summed* over runs (a mean would scale each run's gradient by 1/N), Adam and the Polyak
+updates are elementwise, and no gradient is clipped across runs.
 """
 
 from __future__ import annotations
@@ -13,18 +21,26 @@ from typing import Any
 
 import torch
 from tensordict import NestedKey, TensorDict, TensorDictBase
-from tensordict.nn import TensorDictSequential
+from tensordict.nn import TensorDictModuleBase, TensorDictSequential
 from torchrl.envs import EnvBase, Transform
-from torchrl.modules import AdditiveGaussianModule
+from torchrl.modules import AdditiveGaussianModule, ValueOperator
 from torchrl.objectives import DDPGLoss, LossModule
 from torchrl.objectives.utils import TargetNetUpdater
 
+from aac_rl.agents.batched import (
+    MEMBER_PARAM_NDIM,
+    member_state,
+    run_dim,
+    stack_member_states,
+    stack_mlps,
+)
 from aac_rl.agents.builders import (
     env_action_spec,
     make_exploration_module,
     make_loss_module,
     make_networks,
     make_optimizers,
+    make_population_networks,
     make_target_updater,
 )
 from aac_rl.agents.config import ActorCriticConfig
@@ -34,10 +50,12 @@ LossFn = Callable[[TensorDictBase], tuple[torch.Tensor, dict]]
 
 
 class ActorCriticAgent:
-    """An off-policy deterministic actor-critic agent (implements :class:`~aac_rl.agents.Agent`).
+    """An off-policy deterministic actor-critic agent (implements :class:`~aac_rl.agents.Agent`)
+    for a population of ``num_members`` runs.
 
     Attributes:
-        policy: the deterministic actor (evaluation, transfer).
+        policy: the deterministic actor of all runs (input ``[N, ...]``; with one run, any
+            batch shape); :meth:`member_policy` acts for one run alone.
         exploration_policy: ``policy`` followed by ``exploration_module``.
         loss: the TorchRL loss module; it owns the network, target and snapshot parameters.
         target_updater: ``SoftUpdate`` or ``CriticSnapshotUpdater``.
@@ -53,6 +71,7 @@ class ActorCriticAgent:
         actor_optimizer: torch.optim.Optimizer,
         critic_optimizer: torch.optim.Optimizer,
         observation_scaling: Sequence[Transform] = (),
+        num_members: int = 1,
     ) -> None:
         self.config = config
         self._observation_scaling = list(observation_scaling)
@@ -64,6 +83,8 @@ class ActorCriticAgent:
         self.actor_optimizer = actor_optimizer
         self.critic_optimizer = critic_optimizer
         self.num_updates = 0
+        self.num_members = num_members
+        self._critics_stacked = not isinstance(loss, DDPGLoss)
         # DDPGLoss names its two losses differently from TD3Loss (and AACLoss).
         self._critic_loss: LossFn
         self._actor_loss: LossFn
@@ -89,23 +110,53 @@ class ActorCriticAgent:
     def update(self, sample: TensorDictBase) -> TensorDictBase:
         """One critic step; every ``policy_delay`` calls also an actor step and a target step.
 
-        Returns scalar metrics: ``loss_critic``, ``pred_value``, ``target_value`` and, on the
-        steps that update the actor, ``loss_actor``.
+        ``sample`` is ``[N, B]`` (with one run, ``[B]`` too). Returns per-run metrics of batch
+        ``[N]``: ``loss_critic``, ``pred_value``, ``target_value`` and, on the steps that
+        update the actor, ``loss_actor``.
         """
         self.num_updates += 1
         critic_loss, critic_info = self._critic_loss(sample)
-        _optimizer_step(self.critic_optimizer, critic_loss)
+        critic_loss = self._per_run_mean(critic_loss)
+        _optimizer_step(self.critic_optimizer, critic_loss.sum())
+        pred_value = critic_info["pred_value"].detach()
+        if self._critics_stacked:  # [num_critics, N, B]: the mean over the critics, per run
+            pred_value = pred_value.mean(0)
         metrics = {
             "loss_critic": critic_loss.detach(),
-            "pred_value": critic_info["pred_value"].detach().mean(),
-            "target_value": critic_info["target_value"].detach().mean(),
+            "pred_value": self._per_run_mean(pred_value),
+            "target_value": self._per_run_mean(critic_info["target_value"].detach()),
         }
         if self.num_updates % self.config.policy_delay == 0:
-            actor_loss, _ = self._actor_loss(sample)
-            _optimizer_step(self.actor_optimizer, actor_loss)
+            actor_loss = self._per_run_mean(self._actor_loss(sample)[0])
+            _optimizer_step(self.actor_optimizer, actor_loss.sum())
             self.target_updater.step()
             metrics["loss_actor"] = actor_loss.detach()
-        return TensorDict(metrics)
+        return TensorDict(metrics, batch_size=[self.num_members])
+
+    def _per_run_mean(self, value: torch.Tensor) -> torch.Tensor:
+        """``[N, B]`` (or, with one run, ``[B]``) per-sample values -> ``[N]`` batch means."""
+        return value.reshape(self.num_members, -1).mean(-1)
+
+    def member_policy(self, member: int) -> TensorDictModuleBase:
+        """The deterministic policy of run ``member`` alone, for an env without a run
+        dimension (evaluation of one member); it reads the live, trained weights."""
+        if not 0 <= member < self.num_members:
+            raise IndexError(f"member {member} of a population of {self.num_members}")
+        on_cpu = all(p.device.type == "cpu" for p in self.policy.parameters())
+        if self.num_members == 1 and on_cpu:
+            return self.policy
+        return MemberPolicy(self.policy, member)
+
+    def member_state_dict(self, member: int) -> dict[str, Any]:
+        """Run ``member``'s state: a population of one's :meth:`state_dict`, which a single
+        run (or ``init_from``) loads as it is."""
+        return member_state(self.state_dict(), member)
+
+    def load_member_state_dicts(self, states: Sequence[dict[str, Any]]) -> None:
+        """Load one member state (:meth:`member_state_dict`) per run, e.g. N source runs."""
+        if len(states) != self.num_members:
+            raise ValueError(f"{len(states)} member states for {self.num_members} runs")
+        self.load_state_dict(states[0] if len(states) == 1 else stack_member_states(states))
 
     def state_dict(self) -> dict[str, Any]:
         """Networks, targets, AAC's snapshot ring (all in ``loss``), optimisers, updater,
@@ -128,6 +179,38 @@ class ActorCriticAgent:
         self.num_updates = state["num_updates"]
 
 
+class MemberPolicy(TensorDictModuleBase):
+    """One run of a population's policy, acting on inputs without the run dimension.
+
+    It calls the population's policy with that run's slice of the stacked weights (views, so
+    it always acts with the current weights) swapped in by ``TensorDict.to_module``. Inputs
+    move to the policy's device and the outputs back to the input's (envs step on the CPU
+    while a GPU learns).
+    """
+
+    def __init__(self, policy: TensorDictModuleBase, member: int) -> None:
+        super().__init__()
+        self.policy = policy
+        self.member = member
+        self.in_keys = list(policy.in_keys)
+        self.out_keys = list(policy.out_keys)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        params = TensorDict.from_module(self.policy)
+        sliced = params.apply(
+            lambda p: p.narrow(run_dim(p), self.member, 1) if _is_stacked_param(p) else p
+        )
+        device = next(self.policy.parameters()).device
+        with sliced.to_module(self.policy):
+            out = self.policy(tensordict.select(*self.in_keys).unsqueeze(0).to(device))
+        out = out.squeeze(0).select(*self.out_keys)
+        return tensordict.update(out.to(tensordict.device) if tensordict.device else out)
+
+
+def _is_stacked_param(value: torch.Tensor) -> bool:
+    return value.ndim >= MEMBER_PARAM_NDIM
+
+
 def _optimizer_step(optimizer: torch.optim.Optimizer, loss: torch.Tensor) -> None:
     optimizer.zero_grad(set_to_none=True)
     loss.backward()
@@ -135,18 +218,36 @@ def _optimizer_step(optimizer: torch.optim.Optimizer, loss: torch.Tensor) -> Non
 
 
 def make_actor_critic_agent(
-    config: ActorCriticConfig, env: EnvBase, device: str | torch.device = "cpu"
+    config: ActorCriticConfig,
+    env: EnvBase,
+    device: str | torch.device = "cpu",
+    *,
+    seeds: Sequence[int] | None = None,
 ) -> ActorCriticAgent:
-    """Build a DDPG, TD3 or AAC agent for ``env``'s specs from one algorithm description."""
+    """Build a DDPG, TD3 or AAC agent for ``env``'s (one member's) specs.
+
+    ``seeds``: one per run of the population, each run's networks initialised under its seed
+    as a single run of that seed would be; ``None``: one run, initialised from the global
+    generator as it stands.
+    """
     action_spec = env_action_spec(env).to(device)
     # a scale that does not fit the env fails here, before any network is built
     observation_scaling = make_observation_scaling(
         config.observation_scale, env.observation_spec_unbatched, config.observation_key
     )
-    actor, critics = make_networks(config, env)
+    if seeds is None:
+        actor, critics = make_networks(config, env)
+        actor[0].module = stack_mlps([actor[0].module])
+        critics = [
+            ValueOperator(stack_mlps([critic.module]), in_keys=critic.in_keys)
+            for critic in critics
+        ]
+    else:
+        actor, critics = make_population_networks(config, env, seeds)
     actor = actor.to(device)
     critics = [critic.to(device) for critic in critics]
     loss = make_loss_module(config, actor, critics, action_spec).to(device)
+    loss.reduction = "none"  # per run; the agent sums the runs' batch means
     actor_optimizer, critic_optimizer = make_optimizers(config, loss)
     return ActorCriticAgent(
         config,
@@ -157,4 +258,5 @@ def make_actor_critic_agent(
         actor_optimizer=actor_optimizer,
         critic_optimizer=critic_optimizer,
         observation_scaling=observation_scaling,
+        num_members=1 if seeds is None else len(seeds),
     )

@@ -21,6 +21,7 @@ from torchrl.modules import AdditiveGaussianModule, ValueOperator
 from torchrl.objectives import DDPGLoss, LossModule, SoftUpdate, TD3Loss
 from torchrl.objectives.utils import TargetNetUpdater
 
+from aac_rl.agents.batched import stack_mlps
 from aac_rl.agents.config import ActorCriticConfig
 from aac_rl.agents.networks import make_actor, make_critic
 from aac_rl.objectives import AACLoss, CriticSnapshotUpdater
@@ -74,6 +75,32 @@ def make_networks(
             extra_inputs=extra_inputs,
         )
         for _ in range(num_critics)
+    ]
+    return actor, critics
+
+
+def make_population_networks(
+    config: ActorCriticConfig, env: EnvBase, seeds: Sequence[int]
+) -> tuple[TensorDictSequential, list[ValueOperator]]:
+    """:func:`make_networks` for a population: member ``n`` is built under ``seeds[n]``
+    (``torch.manual_seed``), exactly as a single run of that seed builds its networks, and the
+    members are stacked along a leading run dimension (:mod:`aac_rl.agents.batched`).
+
+    Leaves the global generator where the last member's build left it; for one member,
+    where a single run's build leaves it.
+    """
+    members = []
+    for seed in seeds:
+        torch.manual_seed(seed)
+        members.append(make_networks(config, env))
+    actor = members[0][0]
+    actor[0].module = stack_mlps([member_actor[0].module for member_actor, _ in members])
+    critics = [
+        ValueOperator(
+            stack_mlps([member_critics[i].module for _, member_critics in members]),
+            in_keys=critic.in_keys,
+        )
+        for i, critic in enumerate(members[0][1])
     ]
     return actor, critics
 

@@ -3,22 +3,39 @@ logger), in the spirit of TorchRL's ``sota-implementations/*/utils.py``."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from functools import partial
 from pathlib import Path
 
-from torchrl.data import LazyTensorStorage, ReplayBuffer
-from torchrl.envs import EnvBase
+import torch
+from torchrl.envs import EnvBase, SerialEnv
 from torchrl.record.loggers import Logger, get_logger
 
 from aac_rl.agents import Agent, make_actor_critic_agent
+from aac_rl.agents.population_of_one import PopulationOfOne
 from aac_rl.envs import PegInHoleConfig, RandomizationConfig, make_env
 from aac_rl.hrl import AdInfoHRLConfig, make_adinfohrl_agent
 from aac_rl.train.config import AlgorithmConfig, LoggerConfig
 
 
-def make_agent(config: AlgorithmConfig, env: EnvBase, device: str = "cpu") -> Agent:
+def make_agent(
+    config: AlgorithmConfig,
+    env: EnvBase,
+    device: str = "cpu",
+    seeds: Sequence[int] | None = None,
+) -> Agent:
+    """The agent of a population, one run per seed (``None``: one run, initialised from the
+    global generator as it stands). ``env`` is one member's env."""
     if isinstance(config, AdInfoHRLConfig):
-        return make_adinfohrl_agent(config, env, device=device)
-    return make_actor_critic_agent(config, env, device=device)
+        if seeds is not None and len(seeds) > 1:
+            raise ValueError(
+                f"seeds={list(seeds)}: algo=adinfohrl trains one seed per process (its option "
+                "actor is not stacked over runs); give one seed"
+            )
+        if seeds is not None:
+            torch.manual_seed(seeds[0])
+        return PopulationOfOne(make_adinfohrl_agent(config, env, device=device))
+    return make_actor_critic_agent(config, env, device=device, seeds=seeds)
 
 
 def make_agent_env(
@@ -35,8 +52,23 @@ def make_agent_env(
     return env
 
 
-def make_replay_buffer(size: int, batch_size: int) -> ReplayBuffer:
-    return ReplayBuffer(storage=LazyTensorStorage(size), batch_size=batch_size)
+def make_population_env(
+    env_config: PegInHoleConfig,
+    randomization: RandomizationConfig | None,
+    agent: Agent,
+    *,
+    seeds: Sequence[int],
+) -> EnvBase:
+    """One env of batch ``[N]``: member ``n`` is the agent env of seed ``seeds[n]``, with its
+    own domain randomisation and episode boundaries (partial resets).
+
+    TorchRL's ``SerialEnv`` over the members: it steps them one after another in this
+    process, one TorchRL step per member.
+    """
+    return SerialEnv(
+        len(seeds),
+        [partial(make_agent_env, env_config, randomization, agent, seed=seed) for seed in seeds],
+    )
 
 
 def make_logger(

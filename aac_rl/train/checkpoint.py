@@ -1,7 +1,10 @@
 """Checkpoints that survive a kill at any moment.
 
 A run folder holds ``checkpoint.pt`` (agent, counters, RNG states, logger state) and, when the
-replay buffer is saved, a ``buffer-<frames>/`` folder named by the checkpoint that owns it.
+replay buffer is saved, a ``buffer-<frames>/`` folder named by the checkpoint that owns it. A
+population of several runs keeps the same content for all its members, stacked, in
+``population.pt`` beside its members' folders; each member's ``checkpoint.pt`` then holds that
+member alone (a population of one, without the buffer).
 Everything is written beside its final name and moved into place with an atomic rename, the
 checkpoint last; older buffer folders are deleted only after that. So whatever instant a run is
 killed at, the folder holds one complete, consistent checkpoint.
@@ -21,6 +24,7 @@ import torch
 from torchrl.data import ReplayBuffer
 
 CHECKPOINT_NAME = "checkpoint.pt"
+POPULATION_CHECKPOINT_NAME = "population.pt"
 
 
 @dataclass
@@ -34,9 +38,9 @@ class Progress:
     seconds: dict[str, float] = field(default_factory=dict)
     """Wall seconds per phase (collect, update, ...), summed over every process that worked
     on the run, so a resumed or extended run reports its whole cost."""
-    learning: dict[str, list[float]] = field(default_factory=dict)
-    """``train/*`` metric -> [sum, count] over the batches since the last evaluation; the
-    means join that evaluation's row of ``metrics.jsonl``."""
+    learning: list[dict[str, list[float]]] = field(default_factory=list)
+    """Per member: ``train/*`` metric -> [sum, count] over the batches since the last
+    evaluation; the means join that evaluation's row of the member's ``metrics.jsonl``."""
 
 
 def checkpoint_path(path: str | os.PathLike) -> Path:
@@ -53,9 +57,11 @@ def save_checkpoint(
     *,
     agent_state: dict[str, Any],
     progress: Progress,
-    logger_state: dict[str, Any] | None,
+    logger_states: list[dict[str, Any] | None],
     replay_buffer: ReplayBuffer | None,
+    name: str = CHECKPOINT_NAME,
 ) -> Path:
+    """Write ``name`` into ``run_dir`` atomically; ``logger_states`` holds one per member."""
     buffer_dir = None
     if replay_buffer is not None:
         buffer_dir = f"buffer-{progress.frames}"
@@ -64,10 +70,10 @@ def save_checkpoint(
         "agent": agent_state,
         "progress": vars(progress).copy(),
         "rng": _rng_state(),
-        "logger": logger_state,
+        "loggers": logger_states,
         "buffer_dir": buffer_dir,
     }
-    target = run_dir / CHECKPOINT_NAME
+    target = run_dir / name
     tmp = target.with_suffix(".tmp")
     torch.save(state, tmp)
     os.replace(tmp, target)
@@ -78,7 +84,13 @@ def save_checkpoint(
 
 
 def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
-    return torch.load(checkpoint_path(path), weights_only=False)
+    state = torch.load(checkpoint_path(path), weights_only=False)
+    if "loggers" not in state:
+        raise ValueError(
+            f"{checkpoint_path(path)} was written before runs were trained as populations "
+            "(its networks are not stacked along a run dimension); retrain it with this version"
+        )
+    return state
 
 
 def restore_replay_buffer(

@@ -17,6 +17,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import torch
 from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
 from hydra.core.global_hydra import GlobalHydra
@@ -37,6 +38,11 @@ class RunConfig:
     """Run-level settings (the top-level keys of ``configs/train.yaml``)."""
 
     seed: int = 0
+    """The seed of a single run (ignored when ``seeds`` is given)."""
+    seeds: list[int] | None = None
+    """Train these seeds as one population in one process (``seeds=[0,1,2,3,4]``); each
+    member writes a single run's folder, ``<output_dir>/seed<s>``. With ``init_from`` a
+    population folder, each member starts from that population's member of its seed."""
     total_frames: int = 100_000
     """Environment frames collected in the whole run (paper: 1e5)."""
     frames_per_batch: int = 10
@@ -57,10 +63,25 @@ class RunConfig:
     run starts learning at once, without the algorithm's random start frames."""
     output_dir: str = "runs/default"
     device: str = "cpu"
+    """Where the networks, their updates and the replay buffer live (``cpu``, ``cuda``,
+    ``cuda:1``, ...); the environments always step on the CPU."""
     progress: bool = True
 
     def __post_init__(self) -> None:
         check_int("seed", self.seed, 0)
+        if self.seeds is not None:
+            self.seeds = list(self.seeds)
+            if not self.seeds:
+                raise ValueError("seeds=[] is invalid; allowed: a non-empty list of ints >= 0")
+            for seed in self.seeds:
+                check_int("seeds", seed, 0)
+            if len(set(self.seeds)) != len(self.seeds):
+                repeated = sorted({s for s in self.seeds if self.seeds.count(s) > 1})
+                raise ValueError(
+                    f"seeds={self.seeds} repeats {repeated}; allowed: distinct ints >= 0 "
+                    "(two members with one seed would be the same run)"
+                )
+        check_device("device", self.device)
         for name in ("total_frames", "frames_per_batch", "buffer_size", "eval_every"):
             check_int(name, getattr(self, name), 1)
         check_int("eval_episodes", self.eval_episodes, 0)
@@ -73,10 +94,31 @@ class RunConfig:
             )
         for name in ("save_replay_buffer", "progress"):
             check_choice(name, getattr(self, name), (False, True))
-        for name in ("output_dir", "device", "init_from"):
+        for name in ("output_dir", "init_from"):
             value = getattr(self, name)
             if not (isinstance(value, str) and value or value is None and name == "init_from"):
                 raise ValueError(f"{name}={value!r} is invalid; allowed: a non-empty string")
+
+
+def check_device(name: str, device: object) -> None:
+    """A device torch knows and this machine has (``cpu``, ``cuda``, ``cuda:N``, ``mps``)."""
+    try:
+        parsed = torch.device(device)  # type: ignore[arg-type]
+    except (RuntimeError, TypeError):
+        raise ValueError(
+            f"{name}={device!r} is invalid; allowed: a torch device such as 'cpu' or 'cuda:0'"
+        ) from None
+    if parsed.type == "cuda":
+        available = torch.cuda.device_count()
+        if parsed.index is not None and parsed.index >= available or not available:
+            raise ValueError(
+                f"{name}={device!r} is unavailable: this machine has {available} CUDA "
+                "device(s); use device=cpu"
+            )
+    elif parsed.type == "mps" and not torch.backends.mps.is_available():
+        raise ValueError(f"{name}={device!r} is unavailable on this machine; use device=cpu")
+    elif parsed.type not in ("cpu", "cuda", "mps"):
+        raise ValueError(f"{name}={device!r} is invalid; allowed: cpu, cuda, cuda:N or mps")
 
 
 @dataclass
@@ -102,6 +144,13 @@ class Experiment:
     algo: AlgorithmConfig
     logger: LoggerConfig = field(default_factory=LoggerConfig)
 
+    def __post_init__(self) -> None:
+        if isinstance(self.algo, AdInfoHRLConfig) and self.run.seeds and len(self.run.seeds) > 1:
+            raise ValueError(
+                f"seeds={self.run.seeds}: algo=adinfohrl trains one seed per process (its option "
+                "actor is not stacked over runs); give one seed, or run a suite"
+            )
+
     @classmethod
     def from_config(cls, cfg: DictConfig | Mapping[str, Any]) -> Experiment:
         data = _as_dict(cfg)
@@ -120,6 +169,30 @@ class Experiment:
         )
 
 
+    @property
+    def is_population(self) -> bool:
+        """Trained through ``seeds=[...]``: its members live in subfolders of ``output_dir``."""
+        return self.run.seeds is not None
+
+    def members(self) -> list[Experiment]:
+        """The single runs this experiment trains: itself for ``seed=``, and for ``seeds=``
+        one per seed, each with its own ``seed`` and folder ``<output_dir>/seed<s>``."""
+        if self.run.seeds is None:
+            return [self]
+        return [
+            dataclasses.replace(
+                self,
+                run=dataclasses.replace(
+                    self.run,
+                    seed=seed,
+                    seeds=None,
+                    output_dir=str(Path(self.run.output_dir) / member_folder(seed)),
+                    init_from=_member_source(self.run.init_from, seed),
+                ),
+            )
+            for seed in self.run.seeds
+        ]
+
     def to_config(self) -> DictConfig:
         """The inverse of :meth:`from_config`: what a run folder's ``config.yaml`` holds."""
         env = _plain(self.env)
@@ -128,6 +201,20 @@ class Experiment:
             {**_plain(self.run), "env": env, "algo": _plain(self.algo),
              "logger": _plain(self.logger), "resume": None}
         )
+
+
+def member_folder(seed: int) -> str:
+    """The folder of the member of seed ``seed`` inside a population's ``output_dir``."""
+    return f"seed{seed}"
+
+
+def _member_source(init_from: str | None, seed: int) -> str | None:
+    """A population's ``init_from``: a population folder hands each member its same-seed
+    member; a single run's folder or checkpoint is every member's source."""
+    if init_from is None:
+        return None
+    member = Path(init_from) / member_folder(seed)
+    return str(member) if member.is_dir() else init_from
 
 
 def algorithm_config_from_dict(data: Mapping[str, Any]) -> AlgorithmConfig:

@@ -42,8 +42,9 @@ def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
     state = load_checkpoint(checkpoint)
     agent.load_state_dict(state["agent"])
     env = make_agent_env(env_config, randomization, agent, seed=cfg.seed)
+    policy = agent.member_policy(0)  # a run's checkpoint holds a population of one
     result = evaluate(
-        env, agent.policy, episodes=cfg.episodes, seed=cfg.seed, max_steps=env_config.episode_steps
+        env, policy, episodes=cfg.episodes, seed=cfg.seed, max_steps=env_config.episode_steps
     )
     setting = f"{env_config.n_pegs}peg_f{env_config.friction}_c{env_config.clearance_mm}"
     metrics = {
@@ -58,7 +59,7 @@ def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
     output.write_text(json.dumps(metrics, indent=2))
     if cfg.video:
         metrics["video"] = str(
-            record_video(env, agent.policy, output.with_suffix(".mp4"), env_config.episode_steps)
+            record_video(env, policy, output.with_suffix(".mp4"), env_config.episode_steps)
         )
     env.close()
     return metrics

@@ -1,24 +1,36 @@
-"""The training loop behind ``aac-rl train``.
+"""The training loop behind ``aac-rl train``: one loop for a population of N ≥ 1 runs.
 
 One readable loop, as in TorchRL's ``sota-implementations``: a ``Collector`` runs the agent's
-exploration policy (random actions for the first frames), every batch goes into a uniform replay
-buffer, and ``utd_ratio`` updates per collected frame follow; the agent's ``update`` owns the
-policy delay and its target/snapshot updater. The deterministic policy is evaluated every
-``eval_every`` frames.
+exploration policy (random actions for the first frames) on one env of batch ``[N]`` (member
+``n`` seeded from its own seed), every ``[N, frames]`` batch goes into a ``[T, N]`` replay
+buffer from which each run samples only its own transitions, and ``utd_ratio`` updates per
+collected frame follow — each one a step of all N runs, whose networks are stacked along a run
+dimension (:mod:`aac_rl.agents.batched`); the agent's ``update`` owns the policy delay and its
+target/snapshot updater. Every ``eval_every`` frames each run's deterministic policy is
+evaluated on that run's own fixed evaluation seeds. A single run (``seed=``) is a population of
+one; ``seeds=[...]`` trains several seeds as one population.
+
+Each member writes exactly the folder a single run writes (``config.yaml``, ``metrics.jsonl``,
+``summary.json``, logger files, a ``checkpoint.pt`` holding that member alone), so evaluation,
+transfer, plots and suites read a member as a single run. The population's own checkpoint
+(all runs stacked, the replay buffer, every member's logger state) is what a resume reads:
+the member's ``checkpoint.pt`` itself when the population is one run in its own folder,
+``population.pt`` in the population folder otherwise.
 
 Training is cut into *segments* of ``checkpoint_every`` frames. Each segment starts a fresh
-collector on a fresh env seeded from (seed, segment), and ends with a checkpoint. Because the
-episode in flight ends at a segment boundary whether or not the run is interrupted, a run killed
-and resumed from its last checkpoint is the same run as one that never stopped.
+collector on fresh envs seeded from (seed, segment), and ends with a checkpoint. Because the
+episodes in flight end at a segment boundary whether or not the run is interrupted, a run
+killed and resumed from its last checkpoint is the same run as one that never stopped.
 """
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import json
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import torch
@@ -28,9 +40,15 @@ from torchrl.data import ReplayBuffer
 from tqdm import tqdm
 
 from aac_rl.agents import Agent
-from aac_rl.train.builders import make_agent, make_agent_env, make_logger, make_replay_buffer
+from aac_rl.train.builders import (
+    make_agent,
+    make_agent_env,
+    make_logger,
+    make_population_env,
+)
 from aac_rl.train.checkpoint import (
     CHECKPOINT_NAME,
+    POPULATION_CHECKPOINT_NAME,
     Progress,
     load_checkpoint,
     restore_replay_buffer,
@@ -39,6 +57,8 @@ from aac_rl.train.checkpoint import (
 )
 from aac_rl.train.config import Experiment
 from aac_rl.train.evaluation import evaluate
+from aac_rl.train.memory import check_population_fits
+from aac_rl.train.replay import make_population_replay_buffer
 
 METRICS_NAME = "metrics.jsonl"
 SUMMARY_NAME = "summary.json"
@@ -47,6 +67,8 @@ SOURCE_FRAMES_KEY = "source_frames"
 """Frames the ``init_from`` policy had been trained for (in the summary of a transfer run)."""
 EVAL_SEED_OFFSET = 1_000_003
 """Evaluation episodes are seeded apart from training ones (seed + this offset)."""
+SEGMENT_SEED_STRIDE = 7919
+"""Segment ``k`` of the run of seed ``s`` collects on an env seeded ``s + k * stride``."""
 
 
 class _Timers:
@@ -66,29 +88,72 @@ class _Timers:
 
 
 def train(experiment: Experiment, *, resume: bool = False) -> dict:
-    """Run (or continue) one training run; returns the final evaluation metrics."""
-    run, algo = experiment.run, experiment.algo
-    run_dir = Path(run.output_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
-    OmegaConf.save(experiment.to_config(), run_dir / "config.yaml")
-    torch.manual_seed(run.seed)
+    """Run (or continue) ``experiment``: one run, or with ``seeds=`` one population.
 
-    # Builders: env (for specs) -> agent -> the envs the agent's policy runs in, and the rest.
-    spec_env = make_agent_env(experiment.env, experiment.randomization, None, seed=run.seed)
-    agent = make_agent(algo, spec_env, device=run.device)
+    Returns the run's summary (final evaluation metrics); for ``seeds=``, ``{"seed<s>":
+    summary}`` per member.
+    """
+    members = experiment.members()
+    population_dir = Path(experiment.run.output_dir)
+    if experiment.is_population:
+        population_dir.mkdir(parents=True, exist_ok=True)
+        OmegaConf.save(experiment.to_config(), population_dir / "config.yaml")
+    summaries = train_population(members, population_dir, resume=resume)
+    if not experiment.is_population:
+        return summaries[0]
+    return {Path(m.run.output_dir).name: s for m, s in zip(members, summaries)}
+
+
+def train_population(
+    members: Sequence[Experiment], population_dir: Path, *, resume: bool = False
+) -> list[dict]:
+    """Train ``members`` — single-run experiments that differ only in their seed, output
+    folder and ``init_from`` source — as one population; returns one summary per member.
+
+    ``population_dir`` keeps the population's checkpoint; it may be the only member's own
+    folder.
+    """
+    _check_population(members)
+    first = members[0]
+    run, algo = first.run, first.algo
+    seeds = [member.run.seed for member in members]
+    member_dirs = [Path(member.run.output_dir) for member in members]
+    population_dir = Path(population_dir)
+    own_folder = member_dirs == [population_dir]
+    checkpoint_name = CHECKPOINT_NAME if own_folder else POPULATION_CHECKPOINT_NAME
+    num_members = len(members)
+    for member, run_dir in zip(members, member_dirs):
+        run_dir.mkdir(parents=True, exist_ok=True)
+        OmegaConf.save(member.to_config(), run_dir / "config.yaml")
+    torch.manual_seed(seeds[0])
+
+    # Builders: one member env (for specs) -> memory check -> agent -> its envs, the rest.
+    spec_env = make_agent_env(first.env, first.randomization, None, seed=seeds[0])
+    check_population_fits(spec_env, num_members, run.buffer_size, algo, run.device)
+    agent = make_agent(algo, spec_env, device=run.device, seeds=seeds)
     spec_env.close()
-    eval_env = make_agent_env(experiment.env, experiment.randomization, agent, seed=run.seed)
-    replay_buffer = make_replay_buffer(run.buffer_size, algo.batch_size)
-    random_frames, source = algo.init_random_frames, {}
+    eval_envs = [
+        make_agent_env(first.env, first.randomization, agent, seed=seed) for seed in seeds
+    ]
+    replay_buffer = make_population_replay_buffer(
+        run.buffer_size, algo.batch_size, num_members, device=run.device
+    )
+    random_frames, sources = algo.init_random_frames, [{} for _ in members]
     if run.init_from is not None:
-        source = _load_for_transfer(agent, run.init_from)
+        sources = _load_for_transfer(agent, [member.run.init_from for member in members])
         random_frames = 0
     learning_starts = max(random_frames, algo.batch_size)
 
-    progress, logger_state, last_eval = Progress(next_eval=run.eval_every), None, {}
-    if resume and (run_dir / CHECKPOINT_NAME).exists():
-        progress, logger_state, last_eval = _resume(run_dir, agent, replay_buffer)
-    logger = make_logger(experiment.logger, run_dir, run_dir.name, logger_state)
+    progress = Progress(next_eval=run.eval_every, learning=[{} for _ in members])
+    logger_states, last_evals = [None] * num_members, [{} for _ in members]
+    if resume and (population_dir / checkpoint_name).exists():
+        progress, logger_states, last_evals = _resume(
+            population_dir / checkpoint_name, member_dirs, agent, replay_buffer
+        )
+    loggers = [
+        make_logger(first.logger, run_dir, run_dir.name, state)
+        for run_dir, state in zip(member_dirs, logger_states)
+    ]
 
     timers = _Timers(progress.seconds)
     bar = tqdm(
@@ -96,13 +161,16 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
     )
     while progress.frames < run.total_frames:
         segment_frames = min(run.checkpoint_every, run.total_frames - progress.frames)
-        segment_seed = run.seed + 7919 * progress.segments
+        segment_seeds = [seed + SEGMENT_SEED_STRIDE * progress.segments for seed in seeds]
         collector = Collector(  # closes its env once it has collected total_frames
-            make_agent_env(experiment.env, experiment.randomization, agent, seed=segment_seed),
+            make_population_env(first.env, first.randomization, agent, seeds=segment_seeds),
             agent.exploration_policy,
-            frames_per_batch=run.frames_per_batch,
-            total_frames=segment_frames,
-            init_random_frames=max(0, random_frames - progress.frames),
+            frames_per_batch=run.frames_per_batch * num_members,
+            total_frames=segment_frames * num_members,
+            init_random_frames=max(0, random_frames - progress.frames) * num_members,
+            env_device="cpu",
+            policy_device=run.device,
+            storing_device=run.device,
             auto_register_policy_transforms=True,  # TorchRL >= 0.16's default
         )
         batches = iter(collector)
@@ -111,11 +179,12 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
                 batch = next(batches, None)
             if batch is None:
                 break
-            batch = batch.reshape(-1)
+            batch = batch.reshape(num_members, -1)  # [N, frames]: the run dimension first
             observe_metrics = agent.observe(batch)
             replay_buffer.extend(batch.select(*agent.replay_keys, strict=False))
-            progress.frames += batch.numel()
-            bar.update(batch.numel())
+            frames = batch.shape[-1]
+            progress.frames += frames
+            bar.update(frames)
 
             # utd_ratio updates per frame collected since learning started, caught up per batch.
             due = math.floor((progress.frames - learning_starts) * run.utd_ratio) - progress.updates
@@ -128,72 +197,142 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
             learnt = [update_metrics] if due > 0 else []
             learnt += [observe_metrics] if observe_metrics is not None else []
             for metrics in learnt:
-                for name, value in _scalars(metrics):
-                    _accumulate(progress.learning, f"train/{name}", value)
-                    if logger is not None:
-                        logger.log_scalar(f"train/{name}", value, step=progress.frames)
+                metrics = metrics.cpu()
+                for member, (sums, logger) in enumerate(zip(progress.learning, loggers)):
+                    for name, value in _scalars(metrics[member]):
+                        _accumulate(sums, f"train/{name}", value)
+                        if logger is not None:
+                            logger.log_scalar(f"train/{name}", value, step=progress.frames)
 
             if progress.frames >= progress.next_eval and run.eval_episodes > 0:
                 with timers("eval"):
-                    result = evaluate(
-                        eval_env,
-                        agent.policy,
-                        episodes=run.eval_episodes,
-                        seed=run.seed + EVAL_SEED_OFFSET,
-                        max_steps=experiment.env.episode_steps,
-                    )
-                last_eval = result.as_metrics()
-                _record(run_dir, logger, progress.frames, {**last_eval, **timers.as_metrics()},
-                        learning=_pop_means(progress.learning))
+                    results = [
+                        evaluate(
+                            eval_env,
+                            agent.member_policy(member),
+                            episodes=run.eval_episodes,
+                            seed=seed + EVAL_SEED_OFFSET,
+                            max_steps=first.env.episode_steps,
+                        )
+                        for member, (eval_env, seed) in enumerate(zip(eval_envs, seeds))
+                    ]
+                for member, result in enumerate(results):
+                    last_evals[member] = result.as_metrics()
+                    _record(member_dirs[member], loggers[member], progress.frames,
+                            {**last_evals[member], **timers.as_metrics()},
+                            learning=_pop_means(progress.learning[member]))
                 progress.next_eval += run.eval_every
                 bar.set_postfix(
-                    success=f"{result.success_rate:.2f}", ret=f"{result.mean_return:.2f}"
+                    success=f"{_mean(r.success_rate for r in results):.2f}",
+                    ret=f"{_mean(r.mean_return for r in results):.2f}",
                 )
         collector.shutdown()
         progress.segments += 1
         with timers("checkpoint"):
+            _save(agent, progress, loggers, replay_buffer if run.save_replay_buffer else None,
+                  population_dir, checkpoint_name, member_dirs)
+    bar.close()
+    summaries = []
+    for run_dir, source, last_eval in zip(member_dirs, sources, last_evals):
+        summary = {"frames": progress.frames, "updates": progress.updates, **source, **last_eval}
+        summary.update(timers.as_metrics())
+        (run_dir / SUMMARY_NAME).write_text(json.dumps(summary, indent=2))
+        summaries.append(summary)
+    for eval_env in eval_envs:
+        eval_env.close()
+    return summaries
+
+
+def _check_population(members: Sequence[Experiment]) -> None:
+    """Members may differ only in seed, output folder and ``init_from`` source."""
+    if not members:
+        raise ValueError("a population needs at least one member")
+    def shared(member: Experiment) -> Experiment:
+        run = dataclasses.replace(member.run, seed=0, output_dir="-", init_from=None)
+        return dataclasses.replace(member, run=run)
+    for member in members[1:]:
+        if shared(member) != shared(members[0]):
+            raise ValueError(
+                f"{member.run.output_dir}: a population's members may differ only in seed, "
+                "output_dir and init_from"
+            )
+    seeds = [member.run.seed for member in members]
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"seeds={seeds}: a population's members need distinct seeds")
+    if len({member.run.output_dir for member in members}) != len(members):
+        raise ValueError("a population's members need distinct output_dir folders")
+    if (members[0].run.init_from is None) != all(m.run.init_from is None for m in members):
+        raise ValueError("init_from: give every member of a population a source, or none")
+
+
+def _save(
+    agent: Agent,
+    progress: Progress,
+    loggers: list,
+    replay_buffer: ReplayBuffer | None,
+    population_dir: Path,
+    checkpoint_name: str,
+    member_dirs: Sequence[Path],
+) -> None:
+    """Each member's own checkpoint, then (last: it is what a resume reads) the population's."""
+    logger_states = [logger.state_dict() if logger is not None else None for logger in loggers]
+    if checkpoint_name != CHECKPOINT_NAME:
+        for member, run_dir in enumerate(member_dirs):
+            member_progress = dataclasses.replace(
+                progress, learning=[progress.learning[member]]
+            )
             save_checkpoint(
                 run_dir,
-                agent_state=agent.state_dict(),
-                progress=progress,
-                logger_state=logger.state_dict() if logger is not None else None,
-                replay_buffer=replay_buffer if run.save_replay_buffer else None,
+                agent_state=agent.member_state_dict(member),
+                progress=member_progress,
+                logger_states=[logger_states[member]],
+                replay_buffer=None,
             )
-    bar.close()
-    summary = {"frames": progress.frames, "updates": progress.updates, **source, **last_eval}
-    summary.update(timers.as_metrics())
-    (run_dir / SUMMARY_NAME).write_text(json.dumps(summary, indent=2))
-    eval_env.close()
-    return summary
+    save_checkpoint(
+        population_dir,
+        agent_state=agent.state_dict(),
+        progress=progress,
+        logger_states=logger_states,
+        replay_buffer=replay_buffer,
+        name=checkpoint_name,
+    )
 
 
-def _load_for_transfer(agent: Agent, init_from: str) -> dict[str, int]:
-    """Load the source run's agent; returns what the summary records of the source."""
-    state = load_checkpoint(init_from)
+def _load_for_transfer(agent: Agent, sources: Sequence[str]) -> list[dict[str, int]]:
+    """Load each member's source run; returns what each summary records of its source."""
+    states = [load_checkpoint(source) for source in sources]
     try:
-        agent.load_state_dict(state["agent"])
-    except (RuntimeError, KeyError) as error:
+        agent.load_member_state_dicts([state["agent"] for state in states])
+    except (RuntimeError, KeyError, ValueError) as error:
         raise ValueError(
-            f"init_from={init_from}: its agent does not fit this run's algo config "
-            f"(use the algorithm and network sizes it was trained with): {error}"
+            f"init_from={', '.join(sources)}: the source agent(s) do not fit this run's algo "
+            f"config (use the algorithm and network sizes they were trained with): {error}"
         ) from error
-    return {SOURCE_FRAMES_KEY: state["progress"]["frames"]}
+    return [{SOURCE_FRAMES_KEY: state["progress"]["frames"]} for state in states]
 
 
 def _resume(
-    run_dir: Path, agent: Agent, replay_buffer: ReplayBuffer
-) -> tuple[Progress, dict | None, dict[str, float]]:
-    """Restore a run from its checkpoint: agent, buffer, counters, metrics file, RNG states."""
-    state = load_checkpoint(run_dir)
+    checkpoint: Path, member_dirs: Sequence[Path], agent: Agent, replay_buffer: ReplayBuffer
+) -> tuple[Progress, list[dict | None], list[dict[str, float]]]:
+    """Restore a population from its checkpoint: agent, buffer, counters, each member's
+    metrics file and logger state, RNG states."""
+    state = load_checkpoint(checkpoint)
     agent.load_state_dict(state["agent"])
-    if not restore_replay_buffer(run_dir, state, replay_buffer):
-        print(f"warning: {run_dir} has no saved replay buffer; resuming with an empty one")
+    if not restore_replay_buffer(checkpoint.parent, state, replay_buffer):
+        print(f"warning: {checkpoint} has no saved replay buffer; resuming with an empty one")
     progress = Progress(**state["progress"])
-    evaluations = _truncate_metrics(run_dir / METRICS_NAME, progress.frames)
-    last = evaluations[-1] if evaluations else {}
-    last_eval = {name: value for name, value in last.items() if name.startswith("eval/")}
+    last_evals = []
+    for run_dir in member_dirs:
+        evaluations = _truncate_metrics(run_dir / METRICS_NAME, progress.frames)
+        last = evaluations[-1] if evaluations else {}
+        last_evals.append({k: v for k, v in last.items() if k.startswith("eval/")})
     restore_rng(state)  # last: building the agent and the envs drew from the RNGs
-    return progress, state["logger"], last_eval
+    return progress, state["loggers"], last_evals
+
+
+def _mean(values: Iterator[float]) -> float:
+    values = list(values)
+    return sum(values) / len(values)
 
 
 def _scalars(metrics) -> Iterator[tuple[str, float]]:
@@ -239,4 +378,3 @@ def _truncate_metrics(path: Path, frames: int) -> list[dict]:
             if (record := json.loads(line))["frames"] <= frames]
     path.write_text("".join(json.dumps(record) + "\n" for record in kept))
     return kept
-

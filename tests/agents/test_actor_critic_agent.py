@@ -49,7 +49,7 @@ def test_one_config_builds_the_algorithms_pieces(
     agent = make_actor_critic_agent(tiny_config(algo), env)
     assert isinstance(agent, Agent)
     assert type(agent.loss) is loss_type and type(agent.target_updater) is updater_type
-    # one weight and one bias per layer (3 layers) and per critic, all in the critic optimiser
+    # one weight and one bias per layer (3 layers), stacked over the critics, in the optimiser
     optimised = agent.critic_optimizer.param_groups[0]["params"]
     assert len(optimised) == 6
     stacked = () if num_critics == 1 else (num_critics,)
@@ -146,7 +146,7 @@ def test_actor_and_targets_move_only_every_policy_delay_updates(env, algo):
         metrics = agent.update(sample)
         delayed = step % 3 == 0
         assert ("loss_actor" in metrics.keys()) == delayed
-        assert all(value.shape == () for value in metrics.values())
+        assert all(value.shape == (1,) for value in metrics.values())  # one run
         for name, value in actor_weights().items():
             assert (not torch.equal(value, before[name])) == delayed, (name, step)
     assert agent.num_updates == 6

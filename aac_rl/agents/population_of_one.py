@@ -1,0 +1,66 @@
+"""An agent without a run dimension, seen by the population trainer as a population of one.
+
+adInfoHRL's composite option actor (per-option heads vmapped inside one module, an option and
+hold counter carried between steps, an on-policy option buffer) is not stacked over runs; it
+trains one seed per process. This adapter gives it the population interface: the run
+dimension of size 1 is dropped on the way in (``[1, frames]`` batches, ``[1, B]`` samples) and
+added to the metrics on the way out, and its own checkpoint format is the member format.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from tensordict import NestedKey, TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torchrl.envs import Transform
+
+
+class PopulationOfOne:
+    """Implements :class:`~aac_rl.agents.Agent` for N = 1 around an unbatched agent."""
+
+    num_members = 1
+
+    def __init__(self, agent: Any) -> None:
+        self.agent = agent
+        self.policy: TensorDictModuleBase = agent.policy
+        self.exploration_policy: TensorDictModuleBase = agent.exploration_policy
+
+    @property
+    def replay_keys(self) -> list[NestedKey]:
+        return self.agent.replay_keys
+
+    def env_transforms(self) -> list[Transform]:
+        return self.agent.env_transforms()
+
+    def observe(self, batch: TensorDictBase) -> TensorDictBase | None:
+        metrics = self.agent.observe(batch.reshape(-1))
+        return None if metrics is None else metrics.unsqueeze(0)
+
+    def update(self, sample: TensorDictBase) -> TensorDictBase:
+        return self.agent.update(sample.squeeze(0)).unsqueeze(0)
+
+    def member_policy(self, member: int) -> TensorDictModuleBase:
+        self._check(member)
+        return self.agent.policy
+
+    def state_dict(self) -> dict[str, Any]:
+        return self.agent.state_dict()
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.agent.load_state_dict(state)
+
+    def member_state_dict(self, member: int) -> dict[str, Any]:
+        self._check(member)
+        return self.agent.state_dict()
+
+    def load_member_state_dicts(self, states: Sequence[dict[str, Any]]) -> None:
+        if len(states) != 1:
+            raise ValueError(f"{len(states)} member states for a population of one")
+        self.agent.load_state_dict(states[0])
+
+    @staticmethod
+    def _check(member: int) -> None:
+        if member != 0:
+            raise IndexError(f"member {member} of a population of one")

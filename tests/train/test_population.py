@@ -1,0 +1,166 @@
+"""Populations: several seeds in one process, each member a single run's folder; exact resume;
+per-run replay; bad input rejected before any env is built."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+from omegaconf import OmegaConf
+from tensordict import TensorDict
+
+import aac_rl.train.trainer as trainer
+from aac_rl.envs import PegInHoleConfig
+from aac_rl.train.builders import make_population_env
+from aac_rl.train.config import Experiment, load_config
+from aac_rl.train.evaluate_checkpoint import evaluate_checkpoint
+from aac_rl.train.replay import make_population_replay_buffer
+from aac_rl.train.trainer import EVAL_SEED_OFFSET, train
+
+
+def _run(overrides, **kwargs):
+    return train(Experiment.from_config(load_config("train", overrides)), **kwargs)
+
+
+def _evals(run_dir):
+    lines = (run_dir / "metrics.jsonl").read_text().splitlines()
+    return [{k: v for k, v in json.loads(line).items() if not k.startswith("time/")}
+            for line in lines]
+
+
+def _no_times(summary):
+    return json.dumps({k: v for k, v in summary.items() if not k.startswith("time/")},
+                      sort_keys=True)
+
+
+def test_each_member_writes_a_single_runs_folder(tiny_overrides, tmp_path):
+    summaries = _run(tiny_overrides("algo=td3", "seeds=[2,5]", "logger=csv", run="pop"))
+    assert sorted(summaries) == ["seed2", "seed5"]
+    assert (tmp_path / "pop" / "population.pt").is_file()
+    for seed in (2, 5):
+        member = tmp_path / "pop" / f"seed{seed}"
+        for name in ("config.yaml", "metrics.jsonl", "summary.json", "checkpoint.pt"):
+            assert (member / name).is_file(), name
+        assert (member / "logs" / f"seed{seed}" / "scalars" / "train" / "loss_critic.csv").is_file()
+        config = Experiment.from_config(OmegaConf.load(member / "config.yaml"))
+        assert (config.run.seed, config.run.seeds) == (seed, None)
+        evals = _evals(member)
+        assert [e["frames"] for e in evals] == [100, 200]
+        # `aac-rl evaluate` loads the member alone and replays its last evaluation
+        cfg = load_config("evaluate", [f"checkpoint={member}", "episodes=2",
+                                       f"seed={seed + EVAL_SEED_OFFSET}"])
+        replayed = evaluate_checkpoint(cfg, use_run_env=True)
+        for name in ("eval/success_rate", "eval/mean_return", "eval/mean_peak_force"):
+            assert replayed[name] == pytest.approx(evals[-1][name], rel=1e-6), name
+    # the members are different runs
+    assert _evals(tmp_path / "pop" / "seed2") != _evals(tmp_path / "pop" / "seed5")
+
+
+@pytest.mark.parametrize("algo", ["ddpg", "aac"])
+def test_a_killed_and_resumed_population_equals_an_uninterrupted_one(
+    algo, tiny_overrides, tmp_path, monkeypatch
+):
+    settings = (f"algo={algo}", "seeds=[0,3]", "total_frames=300", "eval_every=150")
+    whole = _run(tiny_overrides(*settings, run="whole"))
+
+    real_evaluate, calls = trainer.evaluate, []
+
+    def evaluate_then_die(*args, **kwargs):  # killed during the second evaluation round
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real_evaluate(*args, **kwargs)
+
+    monkeypatch.setattr(trainer, "evaluate", evaluate_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        _run(tiny_overrides(*settings, run="cut"))
+    monkeypatch.setattr(trainer, "evaluate", real_evaluate)
+    resumed = _run(tiny_overrides(*settings, run="cut"), resume=True)
+    for member in ("seed0", "seed3"):
+        assert _evals(tmp_path / "cut" / member) == _evals(tmp_path / "whole" / member)
+        assert _no_times(resumed[member]) == _no_times(whole[member])
+
+
+def test_a_population_transfers_member_by_member(tiny_overrides, tmp_path):
+    _run(tiny_overrides("algo=td3", "seeds=[0,1]", run="source"))
+    summaries = _run(tiny_overrides("algo=td3", "seeds=[0,1]", "total_frames=100",
+                                    f"init_from={tmp_path / 'source'}", run="transfer"))
+    assert all(summary["source_frames"] == 200 for summary in summaries.values())
+    for seed in (0, 1):  # each member started from the source member of its seed
+        config = (tmp_path / "transfer" / f"seed{seed}" / "config.yaml").read_text()
+        assert str(tmp_path / "source" / f"seed{seed}") in config
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ("seeds=[]", "seeds=\\[\\] is invalid"),
+        ("seeds=[1,1]", "seeds=\\[1, 1\\] repeats \\[1\\]"),
+        ("seeds=[0,-2]", "seeds=-2 is invalid"),
+        ("device=cuda:7", "device='cuda:7' is unavailable"),
+        ("device=tpu", "device='tpu' is invalid"),
+    ],
+)
+def test_bad_population_input_is_named_before_any_env_is_built(
+    override, message, tiny_overrides, monkeypatch
+):
+    def no_env(*args, **kwargs):
+        raise AssertionError("an env was built")
+
+    monkeypatch.setattr(trainer, "make_agent_env", no_env)
+    with pytest.raises(ValueError, match=message):
+        _run(tiny_overrides(override))
+
+
+def test_adinfohrl_populations_are_refused_by_name(tiny_overrides):
+    with pytest.raises(ValueError, match="algo=adinfohrl trains one seed per process"):
+        _run(tiny_overrides("algo=adinfohrl", "seeds=[0,1]"))
+
+
+def test_a_population_too_large_for_memory_fails_before_networks_or_envs(
+    tiny_overrides, monkeypatch
+):
+    def nothing_built(*args, **kwargs):
+        raise AssertionError("built")
+
+    monkeypatch.setattr(trainer, "make_agent", nothing_built)
+    monkeypatch.setattr(trainer, "make_population_env", nothing_built)
+    with pytest.raises(ValueError, match="seeds: a population of 3 member.*buffer_size"):
+        _run(tiny_overrides("seeds=[0,1,2]", f"buffer_size={10**12}"))
+
+
+def test_each_run_samples_only_its_own_transitions():
+    buffer = make_population_replay_buffer(size=7, batch_size=64, num_members=3)
+    for chunk in range(4):  # 12 frames per run into 7 slots: the ring wraps
+        frames = torch.arange(3).unsqueeze(-1) * 1000 + chunk * 3 + torch.arange(3)
+        buffer.extend(TensorDict(run=torch.arange(3).unsqueeze(-1).expand(3, 3).clone(),
+                                 frame=frames, batch_size=[3, 3]))
+    sample = buffer.sample()
+    assert sample.batch_size == (3, 64)
+    assert (sample["run"] == torch.arange(3).unsqueeze(-1)).all()
+    # only the 7 newest frames of each run remain, and all of them are drawn
+    for run in range(3):
+        assert set(sample["frame"][run].tolist()) == {run * 1000 + f for f in range(5, 12)}
+
+
+def test_an_unstable_member_ends_its_episode_and_the_others_go_on():
+    config = PegInHoleConfig(episode_steps=40)
+    env = make_population_env(config, None, agent=_NoTransforms(), seeds=[0, 1])
+    td = env.reset()
+    zero = torch.zeros(2, 6)
+    _, td = env.step_and_maybe_reset(td.set("action", zero))
+    env._envs[1].base_env.composer_env.physics.data.qvel[0] = np.nan
+    stepped, td = env.step_and_maybe_reset(td.set("action", zero))
+    assert stepped["next", "unstable"].squeeze(-1).tolist() == [False, True]
+    assert stepped["next", "done"].squeeze(-1).tolist() == [False, True]
+    assert torch.isfinite(stepped["next", "observation"]).all()
+    stepped, _ = env.step_and_maybe_reset(td.set("action", zero))
+    assert not stepped["next", "unstable"].any()
+    env.close()
+
+
+class _NoTransforms:
+    def env_transforms(self):
+        return []
