@@ -11,6 +11,7 @@ Importing this package also registers the Gymnasium env ``aac_rl/PegInHole-v0`` 
 fields as keyword arguments). See ``docs/envs.md``.
 """
 
+from aac_rl.envs.batched import BatchedPegInHoleEnv
 from aac_rl.envs.composer_env import ComposerWrapper
 from aac_rl.envs.config import (
     PAPER_SETTINGS,
@@ -18,7 +19,7 @@ from aac_rl.envs.config import (
     PegInHoleConfig,
     RandomizationConfig,
 )
-from aac_rl.envs.factory import make_env
+from aac_rl.envs.factory import make_batched_env, make_env
 from aac_rl.envs.gym_env import GYM_ID, register_gym_env
 from aac_rl.envs.randomization import DomainRandomization
 from aac_rl.envs.scripted import ScriptedInsertion
@@ -27,6 +28,7 @@ from aac_rl.envs.task import DR_PARAM_NAMES, OBSERVATION_NAMES, PegInHoleTask, m
 register_gym_env()
 
 __all__ = [
+    "BatchedPegInHoleEnv",
     "ComposerWrapper",
     "DR_PARAM_NAMES",
     "DomainRandomization",
@@ -38,6 +40,7 @@ __all__ = [
     "PegInHoleTask",
     "RandomizationConfig",
     "ScriptedInsertion",
+    "make_batched_env",
     "make_composer_env",
     "make_env",
 ]

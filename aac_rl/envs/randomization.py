@@ -8,15 +8,21 @@ environment's own generator, so ``env.set_seed(s)`` makes the randomised episode
 along with everything else. What was applied — the true dynamics, including the sampled hole
 offset — comes back in every step's ``dr_params`` entry (see
 :data:`~aac_rl.envs.task.DR_PARAM_NAMES`), which a privileged critic can read (paper Sec. 3.4).
+
+On a :class:`~aac_rl.envs.batched.BatchedPegInHoleEnv` the same transform draws per member: for
+every member the reset resets (its ``"_reset"`` mask), from that member's own generator, exactly
+the draws the single env of that member's seed makes.
 """
 
 from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 from tensordict import TensorDictBase
 from torchrl.envs.transforms import Transform
 
+from aac_rl.envs.batched import BatchedPegInHoleEnv
 from aac_rl.envs.composer_env import ComposerWrapper
 from aac_rl.envs.config import RandomizationConfig
 from aac_rl.envs.task import DYNAMICS_KEYS, PegInHoleTask
@@ -35,18 +41,31 @@ class DomainRandomization(Transform):
         self.randomization = randomization
         self._checked = False
 
-    def _task(self) -> tuple[PegInHoleTask, ComposerWrapper]:
+    def _resetting(self, tensordict: TensorDictBase | None
+                   ) -> list[tuple[PegInHoleTask, np.random.RandomState]]:
+        """(task, generator) of every env the coming reset resets."""
         base = self.parent.base_env if self.parent is not None else None
-        if not isinstance(base, ComposerWrapper) or not isinstance(base.task, PegInHoleTask):
-            raise TypeError("DomainRandomization needs a peg-in-hole env (aac_rl.envs.make_env)")
+        if isinstance(base, BatchedPegInHoleEnv):
+            config = base.config
+            envs = [base.members[i] for i in base.resetting_members(tensordict)]
+        elif isinstance(base, ComposerWrapper) and isinstance(base.task, PegInHoleTask):
+            config = base.task.config
+            envs = [base.composer_env]
+        else:
+            raise TypeError("DomainRandomization needs a peg-in-hole env (aac_rl.envs.make_env "
+                            "or make_batched_env)")
         if not self._checked:
-            self.randomization.check_against(base.task.config)
+            self.randomization.check_against(config)
             self._checked = True
-        return base.task, base
+        return [(env.task, env.random_state) for env in envs]
 
     def _reset_env_preprocess(self, tensordict: TensorDictBase | None) -> TensorDictBase | None:
-        task, base = self._task()
-        rng = base.composer_env.random_state
+        for task, rng in self._resetting(tensordict):
+            task.dynamics_overrides = self._draw(rng)
+        return tensordict
+
+    def _draw(self, rng: np.random.RandomState) -> dict[str, float]:
+        """One episode's dynamics: exact values as given, ranges drawn in DYNAMICS_KEYS order."""
         overrides: dict[str, float] = {}
         for key in DYNAMICS_KEYS:
             spec = getattr(self.randomization, key)
@@ -54,8 +73,7 @@ class DomainRandomization(Transform):
                 continue
             overrides[key] = (float(spec) if isinstance(spec, (int, float))
                               else float(rng.uniform(spec[0], spec[1])))
-        task.dynamics_overrides = overrides
-        return tensordict
+        return overrides
 
     def __repr__(self) -> str:
         fields = ", ".join(f"{f.name}={getattr(self.randomization, f.name)!r}"
