@@ -1,7 +1,7 @@
 """Networks and agent builders (DDPG, TD3, AAC)."""
 
 from aac_rl.agents.actor_critic import ActorCriticAgent, make_actor_critic_agent
-from aac_rl.agents.base import Agent
+from aac_rl.agents.base import Agent, PopulationAgent
 from aac_rl.agents.builders import (
     make_adam,
     make_exploration_module,
@@ -17,6 +17,7 @@ __all__ = [
     "ActorCriticAgent",
     "ActorCriticConfig",
     "Agent",
+    "PopulationAgent",
     "make_actor",
     "make_actor_critic_agent",
     "make_critic",

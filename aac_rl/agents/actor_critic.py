@@ -50,8 +50,8 @@ LossFn = Callable[[TensorDictBase], tuple[torch.Tensor, dict]]
 
 
 class ActorCriticAgent:
-    """An off-policy deterministic actor-critic agent (implements :class:`~aac_rl.agents.Agent`)
-    for a population of ``num_members`` runs.
+    """An off-policy deterministic actor-critic agent for a population of ``num_members``
+    runs (implements :class:`~aac_rl.agents.PopulationAgent`).
 
     Attributes:
         policy: the deterministic actor of all runs (input ``[N, ...]``; with one run, any

@@ -1,12 +1,16 @@
 """What the trainer needs from an agent, whatever its algorithm.
 
-An agent owns its networks, losses, optimisers and target/snapshot updaters, for a population
-of ``num_members`` independent runs (one for a single run). The trainer only collects with
-``exploration_policy`` on an env of batch ``[N]``, evaluates ``member_policy(n)`` for each run,
-appends ``env_transforms()`` to the envs they run in, hands every collected ``[N, frames]``
-batch to ``observe``, stores its ``replay_keys`` in the replay buffer and hands every ``[N, B]``
-replay sample to ``update``, and checkpoints ``state_dict`` (the population) and
-``member_state_dict(n)`` (one run, loadable as a population of one).
+An :class:`Agent` owns its networks, losses, optimisers and target/snapshot updaters. It
+collects with ``exploration_policy``, is evaluated through ``policy``, needs
+``env_transforms()`` on the envs they run in, sees every collected batch in ``observe``, stores
+its ``replay_keys`` in the replay buffer, learns from every replay sample in ``update``, and
+checkpoints ``state_dict``.
+
+The trainer drives a :class:`PopulationAgent`: the same interface for ``num_members`` runs
+trained in lockstep — collected batches ``[N, frames]``, replay samples ``[N, B]``, metrics
+``[N]`` — plus what each member needs to be a single run of its own (``member_policy``,
+``member_state_dict``). The DDPG / TD3 / AAC agent is one natively; any other :class:`Agent`
+trains as a population of one (:class:`~aac_rl.agents.population_of_one.PopulationOfOne`).
 """
 
 from __future__ import annotations
@@ -21,9 +25,6 @@ from torchrl.envs import Transform
 
 @runtime_checkable
 class Agent(Protocol):
-    num_members: int
-    """N, the runs trained together."""
-
     policy: TensorDictModuleBase
     """Deterministic policy used for evaluation (and for transfer to another task)."""
 
@@ -42,9 +43,8 @@ class Agent(Protocol):
         """
 
     def observe(self, batch: TensorDictBase) -> TensorDictBase | None:
-        """Called with every collected ``[N, frames]`` batch, before it enters the replay
-        buffer; returns the ``[N]`` metrics of any learning it triggered (the trainer logs
-        them under ``train/``).
+        """Called with every collected batch, before it enters the replay buffer; returns the
+        metrics of any learning it triggered (the trainer logs them under ``train/``).
 
         Off-policy agents ignore it; adInfoHRL fills its on-policy option buffer here and trains
         its option network when that is due.
@@ -52,8 +52,22 @@ class Agent(Protocol):
         return None
 
     def update(self, sample: TensorDictBase) -> TensorDictBase:
-        """One gradient step of every run on a ``[N, B]`` replay sample; returns detached
-        metrics of batch ``[N]`` (one row per run)."""
+        """One gradient step on a replay sample; returns detached scalar metrics."""
+
+    def state_dict(self) -> dict[str, Any]:
+        """Everything needed to resume: networks, optimisers, updaters, counters."""
+
+    def load_state_dict(self, state: dict[str, Any]) -> None: ...
+
+
+@runtime_checkable
+class PopulationAgent(Agent, Protocol):
+    """An :class:`Agent` of ``num_members`` runs whose inputs and outputs carry a leading run
+    dimension: ``observe`` takes ``[N, frames]`` batches, ``update`` ``[N, B]`` samples (each
+    row one run's own transitions) and both return metrics of batch ``[N]``; ``policy`` and
+    ``exploration_policy`` act on envs of batch ``[N, ...]``."""
+
+    num_members: int
 
     def member_policy(self, member: int) -> TensorDictModuleBase:
         """The deterministic policy of one run, for an env without a run dimension."""
@@ -63,8 +77,3 @@ class Agent(Protocol):
 
     def load_member_state_dicts(self, states: Sequence[dict[str, Any]]) -> None:
         """Load one ``member_state_dict`` per run (e.g. the ``init_from`` sources)."""
-
-    def state_dict(self) -> dict[str, Any]:
-        """Everything needed to resume: networks, optimisers, updaters, counters."""
-
-    def load_state_dict(self, state: dict[str, Any]) -> None: ...

@@ -16,13 +16,16 @@ from tensordict import NestedKey, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.envs import Transform
 
+from aac_rl.agents.base import Agent
+
 
 class PopulationOfOne:
-    """Implements :class:`~aac_rl.agents.Agent` for N = 1 around an unbatched agent."""
+    """Implements :class:`~aac_rl.agents.PopulationAgent` for N = 1 around an
+    :class:`~aac_rl.agents.Agent`."""
 
     num_members = 1
 
-    def __init__(self, agent: Any) -> None:
+    def __init__(self, agent: Agent) -> None:
         self.agent = agent
         self.policy: TensorDictModuleBase = agent.policy
         self.exploration_policy: TensorDictModuleBase = agent.exploration_policy

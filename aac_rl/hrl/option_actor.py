@@ -253,4 +253,5 @@ def option_primer(num_options: int) -> TensorDictPrimer:
             OPTION_STEPS_LEFT_KEY: Unbounded(shape=(), dtype=torch.int64),
         },
         default_value=0,
+        expand_specs=True,  # unbatched specs, expanded to the env's batch (e.g. a population)
     )

@@ -4,18 +4,18 @@ logger), in the spirit of TorchRL's ``sota-implementations/*/utils.py``."""
 from __future__ import annotations
 
 from collections.abc import Sequence
-from functools import partial
 from pathlib import Path
 
 import torch
-from torchrl.envs import EnvBase, SerialEnv
+from torchrl.envs import EnvBase
 from torchrl.record.loggers import Logger, get_logger
 
-from aac_rl.agents import Agent, make_actor_critic_agent
+from aac_rl.agents import Agent, PopulationAgent, make_actor_critic_agent
 from aac_rl.agents.population_of_one import PopulationOfOne
-from aac_rl.envs import PegInHoleConfig, RandomizationConfig, make_env
+from aac_rl.envs import PegInHoleConfig, RandomizationConfig, make_batched_env, make_env
 from aac_rl.hrl import AdInfoHRLConfig, make_adinfohrl_agent
 from aac_rl.train.config import AlgorithmConfig, LoggerConfig
+from aac_rl.train.evaluation import episode_seeds
 
 
 def make_agent(
@@ -23,7 +23,7 @@ def make_agent(
     env: EnvBase,
     device: str = "cpu",
     seeds: Sequence[int] | None = None,
-) -> Agent:
+) -> PopulationAgent:
     """The agent of a population, one run per seed (``None``: one run, initialised from the
     global generator as it stands). ``env`` is one member's env."""
     if isinstance(config, AdInfoHRLConfig):
@@ -55,19 +55,35 @@ def make_agent_env(
 def make_population_env(
     env_config: PegInHoleConfig,
     randomization: RandomizationConfig | None,
-    agent: Agent,
+    agent: PopulationAgent,
+    *,
+    seeds: Sequence[int] | Sequence[Sequence[int]],
+    device: str | torch.device = "cpu",
+) -> EnvBase:
+    """One env of batch ``np.shape(seeds)`` (``[N]`` to collect, ``[N, E]`` to evaluate):
+    member ``i`` is the agent env of seed ``seeds[i]``, with its own domain randomisation
+    and episode boundaries (partial resets), plus the transforms the agent's policy needs.
+    """
+    env = make_batched_env(env_config, randomization=randomization, seeds=seeds, device=device)
+    for transform in agent.env_transforms():
+        env.append_transform(transform)
+    return env
+
+
+def make_population_eval_env(
+    env_config: PegInHoleConfig,
+    randomization: RandomizationConfig | None,
+    agent: PopulationAgent,
     *,
     seeds: Sequence[int],
+    episodes: int,
+    device: str | torch.device = "cpu",
 ) -> EnvBase:
-    """One env of batch ``[N]``: member ``n`` is the agent env of seed ``seeds[n]``, with its
-    own domain randomisation and episode boundaries (partial resets).
-
-    TorchRL's ``SerialEnv`` over the members: it steps them one after another in this
-    process, one TorchRL step per member.
-    """
-    return SerialEnv(
-        len(seeds),
-        [partial(make_agent_env, env_config, randomization, agent, seed=seed) for seed in seeds],
+    """The ``[N, episodes]`` env :func:`~aac_rl.train.evaluation.evaluate_batched` steps: row
+    ``n`` holds the evaluation episodes of the run of evaluation seed ``seeds[n]`` (it
+    re-seeds them before every evaluation). On ``device``, where the policy acts."""
+    return make_population_env(
+        env_config, randomization, agent, seeds=episode_seeds(seeds, episodes), device=device
     )
 
 

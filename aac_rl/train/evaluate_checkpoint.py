@@ -1,7 +1,8 @@
 """``aac-rl evaluate``: a trained policy on any env configuration (the paper's "tested").
 
 The agent is rebuilt from the algorithm config saved with the run, its weights loaded from the
-checkpoint, and its deterministic policy evaluated with the same protocol as during training.
+checkpoint, and its deterministic policy evaluated with the same protocol as during training
+(``evaluate_batched``: ``episodes`` episodes seeded from ``seed``, stepped as one batched env).
 The observation is the same 12-D state whatever the number of pegs, so a single-peg policy can
 be tested on the dual or triple task.
 """
@@ -17,10 +18,10 @@ from omegaconf import DictConfig, OmegaConf
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from aac_rl.envs import PegInHoleConfig, RandomizationConfig
-from aac_rl.train.builders import make_agent, make_agent_env
+from aac_rl.train.builders import make_agent, make_agent_env, make_population_eval_env
 from aac_rl.train.checkpoint import checkpoint_path, load_checkpoint
 from aac_rl.train.config import Experiment
-from aac_rl.train.evaluation import evaluate
+from aac_rl.train.evaluation import evaluate_batched
 from aac_rl.train.trainer import SOURCE_FRAMES_KEY
 
 
@@ -41,11 +42,14 @@ def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
     spec_env.close()
     state = load_checkpoint(checkpoint)
     agent.load_state_dict(state["agent"])
-    env = make_agent_env(env_config, randomization, agent, seed=cfg.seed)
-    policy = agent.member_policy(0)  # a run's checkpoint holds a population of one
-    result = evaluate(
-        env, policy, episodes=cfg.episodes, seed=cfg.seed, max_steps=env_config.episode_steps
+    # A run's checkpoint holds a population of one: evaluated as the trainer evaluates it.
+    episodes = make_population_eval_env(
+        env_config, randomization, agent, seeds=[cfg.seed], episodes=cfg.episodes
     )
+    (result,) = evaluate_batched(
+        episodes, agent.policy, seeds=[cfg.seed], max_steps=env_config.episode_steps
+    )
+    episodes.close()
     setting = f"{env_config.n_pegs}peg_f{env_config.friction}_c{env_config.clearance_mm}"
     metrics = {
         "checkpoint": str(checkpoint),
@@ -58,10 +62,11 @@ def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
     output = Path(cfg.output) if cfg.output else run_dir / f"evaluate_{setting}.json"
     output.write_text(json.dumps(metrics, indent=2))
     if cfg.video:
-        metrics["video"] = str(
-            record_video(env, policy, output.with_suffix(".mp4"), env_config.episode_steps)
-        )
-    env.close()
+        env = make_agent_env(env_config, randomization, agent, seed=cfg.seed)
+        metrics["video"] = str(record_video(
+            env, agent.member_policy(0), output.with_suffix(".mp4"), env_config.episode_steps
+        ))
+        env.close()
     return metrics
 
 

@@ -7,8 +7,9 @@ buffer from which each run samples only its own transitions, and ``utd_ratio`` u
 collected frame follow — each one a step of all N runs, whose networks are stacked along a run
 dimension (:mod:`aac_rl.agents.batched`); the agent's ``update`` owns the policy delay and its
 target/snapshot updater. Every ``eval_every`` frames each run's deterministic policy is
-evaluated on that run's own fixed evaluation seeds. A single run (``seed=``) is a population of
-one; ``seeds=[...]`` trains several seeds as one population.
+evaluated on that run's own fixed evaluation seeds, all runs' episodes stepped as one
+``[N, E]`` env (:func:`~aac_rl.train.evaluation.evaluate_batched`). A single run (``seed=``)
+is a population of one; ``seeds=[...]`` trains several seeds as one population.
 
 Each member writes exactly the folder a single run writes (``config.yaml``, ``metrics.jsonl``,
 ``summary.json``, logger files, a ``checkpoint.pt`` holding that member alone), so evaluation,
@@ -39,12 +40,13 @@ from torchrl.collectors import Collector
 from torchrl.data import ReplayBuffer
 from tqdm import tqdm
 
-from aac_rl.agents import Agent
+from aac_rl.agents import PopulationAgent
 from aac_rl.train.builders import (
     make_agent,
     make_agent_env,
     make_logger,
     make_population_env,
+    make_population_eval_env,
 )
 from aac_rl.train.checkpoint import (
     CHECKPOINT_NAME,
@@ -56,7 +58,7 @@ from aac_rl.train.checkpoint import (
     save_checkpoint,
 )
 from aac_rl.train.config import Experiment
-from aac_rl.train.evaluation import evaluate
+from aac_rl.train.evaluation import evaluate_batched
 from aac_rl.train.memory import check_population_fits
 from aac_rl.train.replay import make_population_replay_buffer
 
@@ -132,9 +134,8 @@ def train_population(
     check_population_fits(spec_env, num_members, run.buffer_size, algo, run.device)
     agent = make_agent(algo, spec_env, device=run.device, seeds=seeds)
     spec_env.close()
-    eval_envs = [
-        make_agent_env(first.env, first.randomization, agent, seed=seed) for seed in seeds
-    ]
+    eval_seeds = [seed + EVAL_SEED_OFFSET for seed in seeds]
+    eval_env = None  # built at the first evaluation (a resumed, finished run needs none)
     replay_buffer = make_population_replay_buffer(
         run.buffer_size, algo.batch_size, num_members, device=run.device
     )
@@ -206,16 +207,14 @@ def train_population(
 
             if progress.frames >= progress.next_eval and run.eval_episodes > 0:
                 with timers("eval"):
-                    results = [
-                        evaluate(
-                            eval_env,
-                            agent.member_policy(member),
-                            episodes=run.eval_episodes,
-                            seed=seed + EVAL_SEED_OFFSET,
-                            max_steps=first.env.episode_steps,
+                    if eval_env is None:
+                        eval_env = make_population_eval_env(
+                            first.env, first.randomization, agent, seeds=eval_seeds,
+                            episodes=run.eval_episodes, device=run.device,
                         )
-                        for member, (eval_env, seed) in enumerate(zip(eval_envs, seeds))
-                    ]
+                    results = evaluate_batched(
+                        eval_env, agent.policy, seeds=eval_seeds, max_steps=first.env.episode_steps
+                    )
                 for member, result in enumerate(results):
                     last_evals[member] = result.as_metrics()
                     _record(member_dirs[member], loggers[member], progress.frames,
@@ -238,7 +237,7 @@ def train_population(
         summary.update(timers.as_metrics())
         (run_dir / SUMMARY_NAME).write_text(json.dumps(summary, indent=2))
         summaries.append(summary)
-    for eval_env in eval_envs:
+    if eval_env is not None:
         eval_env.close()
     return summaries
 
@@ -266,7 +265,7 @@ def _check_population(members: Sequence[Experiment]) -> None:
 
 
 def _save(
-    agent: Agent,
+    agent: PopulationAgent,
     progress: Progress,
     loggers: list,
     replay_buffer: ReplayBuffer | None,
@@ -298,7 +297,7 @@ def _save(
     )
 
 
-def _load_for_transfer(agent: Agent, sources: Sequence[str]) -> list[dict[str, int]]:
+def _load_for_transfer(agent: PopulationAgent, sources: Sequence[str]) -> list[dict[str, int]]:
     """Load each member's source run; returns what each summary records of its source."""
     states = [load_checkpoint(source) for source in sources]
     try:
@@ -312,7 +311,10 @@ def _load_for_transfer(agent: Agent, sources: Sequence[str]) -> list[dict[str, i
 
 
 def _resume(
-    checkpoint: Path, member_dirs: Sequence[Path], agent: Agent, replay_buffer: ReplayBuffer
+    checkpoint: Path,
+    member_dirs: Sequence[Path],
+    agent: PopulationAgent,
+    replay_buffer: ReplayBuffer,
 ) -> tuple[Progress, list[dict | None], list[dict[str, float]]]:
     """Restore a population from its checkpoint: agent, buffer, counters, each member's
     metrics file and logger state, RNG states."""

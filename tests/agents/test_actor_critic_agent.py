@@ -13,7 +13,7 @@ from torchrl.envs import EnvBase, GymEnv, TensorDictPrimer, TransformedEnv
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.objectives import DDPGLoss, SoftUpdate, TD3Loss
 
-from aac_rl.agents import ActorCriticConfig, Agent, make_actor_critic_agent
+from aac_rl.agents import ActorCriticConfig, Agent, PopulationAgent, make_actor_critic_agent
 from aac_rl.objectives import AACLoss, CriticSnapshotUpdater
 
 ALGOS = ("ddpg", "td3", "aac")
@@ -47,7 +47,7 @@ def test_one_config_builds_the_algorithms_pieces(
     env, algo, loss_type, updater_type, num_critics
 ):
     agent = make_actor_critic_agent(tiny_config(algo), env)
-    assert isinstance(agent, Agent)
+    assert isinstance(agent, Agent) and isinstance(agent, PopulationAgent)
     assert type(agent.loss) is loss_type and type(agent.target_updater) is updater_type
     # one weight and one bias per layer (3 layers), stacked over the critics, in the optimiser
     optimised = agent.critic_optimizer.param_groups[0]["params"]

@@ -107,13 +107,7 @@ def test_episode_seeds():
         episode_seeds([-1], 2)
 
 
-@pytest.mark.parametrize("kind", [
-    "td3",
-    pytest.param("adinfohrl", marks=pytest.mark.xfail(
-        strict=True, raises=RuntimeError,
-        reason="aac_rl.hrl.option_primer builds its TensorDictPrimer without "
-               "expand_specs=True, so it does not fit a batched env's specs")),
-])
+@pytest.mark.parametrize("kind", ["td3", "adinfohrl"])
 def test_agents_policies_and_transforms_run_on_a_batch(kind):
     """The agents' deterministic policies, with their env transforms (observation scaling,
     adInfoHRL's option-state primer), evaluate on [N, E] as on one env per episode. TD3's

@@ -12,8 +12,7 @@ from omegaconf import OmegaConf
 from tensordict import TensorDict
 
 import aac_rl.train.trainer as trainer
-from aac_rl.envs import PegInHoleConfig
-from aac_rl.train.builders import make_population_env
+from aac_rl.envs import BatchedPegInHoleEnv
 from aac_rl.train.config import Experiment, load_config
 from aac_rl.train.evaluate_checkpoint import evaluate_checkpoint
 from aac_rl.train.replay import make_population_replay_buffer
@@ -65,18 +64,18 @@ def test_a_killed_and_resumed_population_equals_an_uninterrupted_one(
     settings = (f"algo={algo}", "seeds=[0,3]", "total_frames=300", "eval_every=150")
     whole = _run(tiny_overrides(*settings, run="whole"))
 
-    real_evaluate, calls = trainer.evaluate, []
+    real_evaluate, calls = trainer.evaluate_batched, []
 
-    def evaluate_then_die(*args, **kwargs):  # killed during the second evaluation round
+    def evaluate_then_die(*args, **kwargs):  # killed at the second evaluation (last segment)
         calls.append(1)
-        if len(calls) == 3:
+        if len(calls) == 2:
             raise KeyboardInterrupt
         return real_evaluate(*args, **kwargs)
 
-    monkeypatch.setattr(trainer, "evaluate", evaluate_then_die)
+    monkeypatch.setattr(trainer, "evaluate_batched", evaluate_then_die)
     with pytest.raises(KeyboardInterrupt):
         _run(tiny_overrides(*settings, run="cut"))
-    monkeypatch.setattr(trainer, "evaluate", real_evaluate)
+    monkeypatch.setattr(trainer, "evaluate_batched", real_evaluate)
     resumed = _run(tiny_overrides(*settings, run="cut"), resume=True)
     for member in ("seed0", "seed3"):
         assert _evals(tmp_path / "cut" / member) == _evals(tmp_path / "whole" / member)
@@ -145,22 +144,25 @@ def test_each_run_samples_only_its_own_transitions():
         assert set(sample["frame"][run].tolist()) == {run * 1000 + f for f in range(5, 12)}
 
 
-def test_an_unstable_member_ends_its_episode_and_the_others_go_on():
-    config = PegInHoleConfig(episode_steps=40)
-    env = make_population_env(config, None, agent=_NoTransforms(), seeds=[0, 1])
-    td = env.reset()
-    zero = torch.zeros(2, 6)
-    _, td = env.step_and_maybe_reset(td.set("action", zero))
-    env._envs[1].base_env.composer_env.physics.data.qvel[0] = np.nan
-    stepped, td = env.step_and_maybe_reset(td.set("action", zero))
-    assert stepped["next", "unstable"].squeeze(-1).tolist() == [False, True]
-    assert stepped["next", "done"].squeeze(-1).tolist() == [False, True]
-    assert torch.isfinite(stepped["next", "observation"]).all()
-    stepped, _ = env.step_and_maybe_reset(td.set("action", zero))
-    assert not stepped["next", "unstable"].any()
-    env.close()
+def test_a_member_whose_physics_goes_unstable_does_not_stop_the_others(
+    tiny_overrides, tmp_path, monkeypatch
+):
+    """Member 1's simulation diverges once during collection: its episode ends flagged
+    ``unstable``, and the population trains to the end, both members evaluated."""
+    real_step, steps, flagged = BatchedPegInHoleEnv._step, [], []
 
+    def step_diverging_once(self, tensordict):
+        steps.append(1)
+        if len(steps) == 60 and self.batch_size == (2,):
+            self.members[1].physics.data.qvel[0] = np.nan
+        out = real_step(self, tensordict)
+        if self.batch_size == (2,):
+            flagged.append(out["unstable"].squeeze(-1).tolist())
+        return out
 
-class _NoTransforms:
-    def env_transforms(self):
-        return []
+    monkeypatch.setattr(BatchedPegInHoleEnv, "_step", step_diverging_once)
+    summaries = _run(tiny_overrides("algo=td3", "seeds=[0,1]", run="unstable"))
+    assert [False, True] in flagged and [True, True] not in flagged
+    for member in ("seed0", "seed1"):
+        assert summaries[member]["frames"] == 200
+        assert [e["frames"] for e in _evals(tmp_path / "unstable" / member)] == [100, 200]

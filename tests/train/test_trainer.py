@@ -61,20 +61,20 @@ def test_killed_and_resumed_run_equals_uninterrupted_run(
     # that the resumed run must redo rather than duplicate.
     import aac_rl.train.trainer as trainer
 
-    real_evaluate, calls = trainer.evaluate, []
+    real_evaluate, calls = trainer.evaluate_batched, []
 
     def evaluate_then_die(*args, **kwargs):
         calls.append(1)
-        result = real_evaluate(*args, **kwargs)
+        (result,) = real_evaluate(*args, **kwargs)
         if len(calls) == dying_eval:
             trainer._record(tmp_path / "cut", None, 250, result.as_metrics())
             raise KeyboardInterrupt
-        return result
+        return [result]
 
-    monkeypatch.setattr(trainer, "evaluate", evaluate_then_die)
+    monkeypatch.setattr(trainer, "evaluate_batched", evaluate_then_die)
     with pytest.raises(KeyboardInterrupt):
         _run(tiny_overrides(*settings, run="cut"))
-    monkeypatch.setattr(trainer, "evaluate", real_evaluate)
+    monkeypatch.setattr(trainer, "evaluate_batched", real_evaluate)
     resumed = _run(tiny_overrides(*settings, run="cut"), resume=True)
 
     assert _evals(tmp_path / "cut") == _evals(tmp_path / "whole")
