@@ -15,5 +15,6 @@ output_dir: suites/${experiment.name}
 jobs: 2                    # runs in flight at once (worker processes, or Ray tasks)
 backend: local             # local (process pool on this machine) | ray (pip install 'ray[default]')
 ray_address: null          # ray.init(address=...): auto joins a running cluster, null starts one
-threads_per_job: 1         # torch threads per run (and CPUs per Ray task)
+threads_per_job: 1         # torch threads per job (and CPUs per Ray task)
+population_size: 10        # runs differing only in seed train as one population (1: one per job)
 dry_run: false             # list the planned runs and their state; run nothing

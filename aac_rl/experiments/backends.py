@@ -1,9 +1,11 @@
 """Where a suite's runs execute: a local process pool, or a Ray cluster.
 
-Neither backend schedules anything itself. Locally, ``concurrent.futures`` runs the tickets whose
-source runs have finished in ``jobs`` worker processes (``spawn``-started, as torchrl requires);
-on Ray, each run is a task whose arguments include the object references of its source runs, so
-Ray's own scheduler orders and places them. Both report every outcome through ``on_outcome`` as
+Both run *units*: a population of training runs (:mod:`aac_rl.experiments.populations`) or
+a single ticket (a test). Neither backend schedules anything itself. Locally,
+``concurrent.futures`` runs the units whose source runs have finished in ``jobs`` worker
+processes (``spawn``-started, as torchrl requires); on Ray, each unit is a task whose arguments
+include the object references of the units holding its sources, so Ray's own scheduler orders
+and places them. Both report every outcome through ``on_outcome`` as
 soon as it is known, in completion order.
 """
 
@@ -14,62 +16,67 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
-from aac_rl.experiments.plan import Ticket
-from aac_rl.experiments.worker import Outcome, run_job
+from aac_rl.experiments.populations import Unit, unit_ids, unit_sources
+from aac_rl.experiments.worker import Outcome, run_unit
 
 OnOutcome = Callable[[Outcome], None]
 
 
-def run_local(tickets: Sequence[Ticket], *, jobs: int, on_outcome: OnOutcome) -> None:
-    """Run ``tickets`` (each after the source run it depends on) in ``jobs`` processes."""
-    waiting = list(tickets)
-    pending_ids = {t.id for t in tickets}
+def run_local(units: Sequence[Unit], *, jobs: int, on_outcome: OnOutcome) -> None:
+    """Run ``units`` (tickets or populations, each after the units holding its sources) in
+    ``jobs`` processes."""
+    waiting = list(units)
+    pending_ids = {run_id for unit in units for run_id in unit_ids(unit)}
     results: dict[str, Outcome] = {}
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
-        running: dict[Future, Ticket] = {}
+        running: dict[Future, Unit] = {}
         while waiting or running:
-            for ticket in list(waiting):
-                source = ticket.job.source
-                if source in pending_ids and source not in results:
-                    continue  # its source run is still to come
-                waiting.remove(ticket)
-                after = [results[source]] if source in results else []
-                if after and not after[0].ok:
-                    _report(run_job(ticket, *after), results, on_outcome)
+            for unit in list(waiting):
+                sources = unit_sources(unit)
+                if any(s in pending_ids and s not in results for s in sources):
+                    continue  # a source run is still to come
+                waiting.remove(unit)
+                after = [results[s] for s in sorted(sources) if s in results]
+                if any(not outcome.ok for outcome in after):
+                    _report(run_unit(unit, *after), results, on_outcome)
                 else:
-                    running[pool.submit(run_job, ticket)] = ticket
+                    running[pool.submit(run_unit, unit)] = unit
             if not running:
                 break  # sources precede their dependents, so nothing is left waiting
             finished, _ = wait(running, return_when=FIRST_COMPLETED)
             for future in finished:
-                ticket = running.pop(future)
+                unit = running.pop(future)
                 try:
-                    outcome = future.result()
+                    outcomes = future.result()
                 except BrokenProcessPool as error:  # a worker died (e.g. killed for memory)
-                    outcome = Outcome(ticket.id, "failed", error=f"worker process died: {error}")
-                _report(outcome, results, on_outcome)
+                    outcomes = [Outcome(run_id, "failed", error=f"worker process died: {error}")
+                                for run_id in unit_ids(unit)]
+                _report(outcomes, results, on_outcome)
 
 
-def run_ray(tickets: Sequence[Ticket], *, address: str | None, on_outcome: OnOutcome) -> None:
-    """Run ``tickets`` as Ray tasks, one CPU per worker thread, on the cluster at ``address``."""
+def run_ray(units: Sequence[Unit], *, address: str | None, on_outcome: OnOutcome) -> None:
+    """Run ``units`` as Ray tasks, one CPU per worker thread, on the cluster at ``address``."""
     ray = import_ray()
     ray.init(address=address, ignore_reinit_error=True)
-    remote_job = ray.remote(run_job)
-    refs = {}
-    for ticket in tickets:  # sources come before the runs built on them
-        source = ticket.job.source
-        task = remote_job.options(num_cpus=ticket.threads, name=ticket.id)
-        refs[ticket.id] = task.remote(ticket, *([refs[source]] if source in refs else []))
-    ids = {ref: run_id for run_id, ref in refs.items()}
-    pending = list(refs.values())
+    remote_unit = ray.remote(run_unit)
+    refs, owner = [], {}
+    for unit in units:  # units holding sources come before the units built on them
+        after = sorted({owner[s] for s in unit_sources(unit) if s in owner})
+        task = remote_unit.options(num_cpus=unit.threads, name=unit_ids(unit)[0])
+        refs.append(task.remote(unit, *(refs[i] for i in after)))
+        owner.update({run_id: len(refs) - 1 for run_id in unit_ids(unit)})
+    units_of = {ref: unit for ref, unit in zip(refs, units)}
+    pending = list(refs)
     while pending:
         ready, pending = ray.wait(pending, num_returns=1)
         try:
-            outcome = ray.get(ready[0])
+            outcomes = ray.get(ready[0])
         except ray.exceptions.RayError as error:  # a worker or node died (or its source's did)
-            outcome = Outcome(ids[ready[0]], "failed", error=f"Ray task failed: {error}")
-        on_outcome(outcome)
+            outcomes = [Outcome(run_id, "failed", error=f"Ray task failed: {error}")
+                        for run_id in unit_ids(units_of[ready[0]])]
+        for outcome in outcomes:
+            on_outcome(outcome)
 
 
 def import_ray():
@@ -84,6 +91,7 @@ def import_ray():
     return ray
 
 
-def _report(outcome: Outcome, results: dict[str, Outcome], on_outcome: OnOutcome) -> None:
-    results[outcome.id] = outcome
-    on_outcome(outcome)
+def _report(outcomes: list[Outcome], results: dict[str, Outcome], on_outcome: OnOutcome) -> None:
+    for outcome in outcomes:
+        results[outcome.id] = outcome
+        on_outcome(outcome)

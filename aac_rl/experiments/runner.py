@@ -10,6 +10,7 @@ from pathlib import Path
 from aac_rl.experiments.backends import import_ray, run_local, run_ray
 from aac_rl.experiments.manifest import write_manifest
 from aac_rl.experiments.plan import Ticket, plan
+from aac_rl.experiments.populations import group_populations
 from aac_rl.experiments.progress import SuiteProgress
 from aac_rl.experiments.spec import SuiteConfig, SuiteSpec
 from aac_rl.experiments.worker import Outcome
@@ -60,11 +61,12 @@ def run_suite(spec: SuiteSpec, config: SuiteConfig, *, progress: bool = True) ->
             log.unlink(missing_ok=True)  # an earlier attempt's
         bar(outcome)
 
+    units = group_populations(todo, config.population_size)
     try:
         if config.backend == "ray":
-            run_ray(todo, address=config.ray_address, on_outcome=on_outcome)
+            run_ray(units, address=config.ray_address, on_outcome=on_outcome)
         else:
-            run_local(todo, jobs=config.jobs, on_outcome=on_outcome)
+            run_local(units, jobs=config.jobs, on_outcome=on_outcome)
     finally:
         bar.close()
     result = SuiteResult(tickets, skipped + bar.outcomes, time.perf_counter() - start)

@@ -176,7 +176,10 @@ class SuiteConfig:
     ray_address: str | None = None
     """``ray.init(address=...)``: ``auto`` joins a running cluster, null starts a local one."""
     threads_per_job: int = 1
-    """Torch intra-op threads per run; runs, not threads, are the unit of parallelism."""
+    """Torch intra-op threads per job; jobs, not threads, are the unit of parallelism."""
+    population_size: int = 10
+    """Runs that differ only in their seed train together, up to this many per process (one
+    job); 1 trains every run in its own process."""
     dry_run: bool = False
     """List the planned runs and their state (new / resume / done), run nothing."""
 
@@ -187,6 +190,7 @@ class SuiteConfig:
             raise ValueError(f"output_dir must be a folder path, got {self.output_dir!r}")
         _positive_int(self.jobs, "jobs")
         _positive_int(self.threads_per_job, "threads_per_job")
+        _positive_int(self.population_size, "population_size")
         if self.backend not in self.BACKENDS:
             raise ValueError(f"backend={self.backend!r} is invalid; allowed: {self.BACKENDS}")
 

@@ -107,13 +107,18 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
 
 
 def train_population(
-    members: Sequence[Experiment], population_dir: Path, *, resume: bool = False
+    members: Sequence[Experiment],
+    population_dir: Path,
+    *,
+    resume: bool = False,
+    checkpoint_name: str | None = None,
 ) -> list[dict]:
     """Train ``members`` — single-run experiments that differ only in their seed, output
     folder and ``init_from`` source — as one population; returns one summary per member.
 
-    ``population_dir`` keeps the population's checkpoint; it may be the only member's own
-    folder.
+    ``population_dir`` keeps the population's checkpoint, ``checkpoint_name`` (default:
+    the member's ``checkpoint.pt`` when ``population_dir`` is the only member's own folder,
+    else ``population.pt``).
     """
     _check_population(members)
     first = members[0]
@@ -122,7 +127,10 @@ def train_population(
     member_dirs = [Path(member.run.output_dir) for member in members]
     population_dir = Path(population_dir)
     own_folder = member_dirs == [population_dir]
-    checkpoint_name = CHECKPOINT_NAME if own_folder else POPULATION_CHECKPOINT_NAME
+    if checkpoint_name is None:
+        checkpoint_name = CHECKPOINT_NAME if own_folder else POPULATION_CHECKPOINT_NAME
+    if checkpoint_name == CHECKPOINT_NAME and not own_folder:
+        raise ValueError(f"{population_dir}: {CHECKPOINT_NAME} names a single run's checkpoint")
     num_members = len(members)
     for member, run_dir in zip(members, member_dirs):
         run_dir.mkdir(parents=True, exist_ok=True)

@@ -10,6 +10,7 @@ from omegaconf import OmegaConf
 from aac_rl.cli import main
 from aac_rl.experiments.backends import run_local
 from aac_rl.experiments.plan import plan
+from aac_rl.experiments.populations import Population, group_populations, unit_ids
 from aac_rl.experiments.spec import SuiteSpec
 from aac_rl.experiments.worker import run_job
 from aac_rl.train.config import load_config
@@ -55,7 +56,7 @@ def test_interrupted_run_resumes_to_the_uninterrupted_result(tmp_path, monkeypat
     assert run_job(whole).status == "done"
 
     cut = plan(spec, tmp_path / "cut")[0]
-    real_evaluate, calls = trainer.evaluate, []
+    real_evaluate, calls = trainer.evaluate_batched, []
 
     def evaluate_then_die(*args, **kwargs):  # at 300 frames: its last checkpoint is at 200
         calls.append(1)
@@ -63,10 +64,10 @@ def test_interrupted_run_resumes_to_the_uninterrupted_result(tmp_path, monkeypat
             raise KeyboardInterrupt
         return real_evaluate(*args, **kwargs)
 
-    monkeypatch.setattr(trainer, "evaluate", evaluate_then_die)
+    monkeypatch.setattr(trainer, "evaluate_batched", evaluate_then_die)
     with pytest.raises(KeyboardInterrupt):
         run_job(cut)
-    monkeypatch.setattr(trainer, "evaluate", real_evaluate)
+    monkeypatch.setattr(trainer, "evaluate_batched", real_evaluate)
     resumed = plan(spec, tmp_path / "cut")[0]
     assert resumed.state == "resume"
     assert run_job(resumed).status == "done"
@@ -143,10 +144,11 @@ def test_failures_are_logged_in_the_run_folder_and_fail_the_suite(tmp_path, monk
     from aac_rl.experiments.spec import SuiteConfig
     from aac_rl.experiments.worker import Outcome
 
-    def fake_backend(tickets, *, jobs, on_outcome):  # the first run fails, the rest finish
-        on_outcome(Outcome(tickets[0].id, "failed", error="Traceback...\nRuntimeError: boom"))
-        for ticket in tickets[1:]:
-            on_outcome(Outcome(ticket.id, "done", 1.0, {"eval/success_rate": 0.5}))
+    def fake_backend(units, *, jobs, on_outcome):  # the first run fails, the rest finish
+        ids = [run_id for unit in units for run_id in unit_ids(unit)]
+        on_outcome(Outcome(ids[0], "failed", error="Traceback...\nRuntimeError: boom"))
+        for run_id in ids[1:]:
+            on_outcome(Outcome(run_id, "done", 1.0, {"eval/success_rate": 0.5}))
 
     monkeypatch.setattr(runner, "run_local", fake_backend)
     spec = smoke_spec()
@@ -162,7 +164,58 @@ def test_failures_are_logged_in_the_run_folder_and_fail_the_suite(tmp_path, monk
     assert "16 to start" in listing
     assert "  new    train/td3/single_f05_c1/seed0  (400 steps)" in listing
 
-    monkeypatch.setattr(runner, "run_local", lambda tickets, *, jobs, on_outcome: [
-        on_outcome(Outcome(t.id, "done")) for t in tickets])
+    monkeypatch.setattr(runner, "run_local", lambda units, *, jobs, on_outcome: [
+        on_outcome(Outcome(run_id, "done")) for unit in units for run_id in unit_ids(unit)])
     assert not runner.run_suite(spec, SuiteConfig(output_dir=str(tmp_path)), progress=False).failed
     assert not (first / "error.log").exists()  # the retry's success clears it
+
+
+def test_runs_differing_only_in_seed_train_as_populations(tmp_path):
+    spec = smoke_spec()
+    tickets = plan(spec, tmp_path)
+    units = group_populations(tickets, population_size=10)
+    populations = [u for u in units if isinstance(u, Population)]
+    # every training run is in a population of its two seeds; tests stay alone
+    assert all(len(p.tickets) == 2 for p in populations)
+    assert sum(len(p.tickets) for p in populations) == sum(t.job.kind != "test" for t in tickets)
+    assert {t.job.seed for t in populations[0].tickets} == {0, 1}
+    seen: set[str] = set()
+    for unit in units:  # every unit after the units that hold its sources
+        tickets_of = unit.tickets if isinstance(unit, Population) else (unit,)
+        assert all(t.job.source is None or t.job.source in seen for t in tickets_of)
+        seen.update(unit_ids(unit))
+    assert all(isinstance(u, type(tickets[0])) for u in group_populations(tickets, 1))
+    split = group_populations(tickets, population_size=1)
+    assert len(split) == len(tickets)
+
+
+def test_a_killed_population_of_a_suite_resumes_exactly(tmp_path, monkeypatch):
+    import aac_rl.train.trainer as trainer
+    from aac_rl.experiments.worker import run_unit
+
+    spec = smoke_spec()
+
+    def first_population(suite_dir):
+        units = group_populations(plan(spec, suite_dir), population_size=10)
+        return next(u for u in units if isinstance(u, Population))
+
+    whole = first_population(tmp_path / "whole")
+    assert [o.status for o in run_unit(whole)] == ["done", "done"]
+    cut = first_population(tmp_path / "cut")
+    real_evaluate, calls = trainer.evaluate_batched, []
+
+    def evaluate_then_die(*args, **kwargs):  # at 300 frames: its last checkpoint is at 200
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real_evaluate(*args, **kwargs)
+
+    monkeypatch.setattr(trainer, "evaluate_batched", evaluate_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        run_unit(cut)
+    monkeypatch.setattr(trainer, "evaluate_batched", real_evaluate)
+    resumed = first_population(tmp_path / "cut")
+    assert resumed.state == "resume" and resumed.ids == whole.ids
+    assert [o.status for o in run_unit(resumed)] == ["done", "done"]
+    for done, again in zip(whole.tickets, resumed.tickets):
+        assert evaluations(again) == evaluations(done)
