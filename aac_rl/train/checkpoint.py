@@ -84,7 +84,9 @@ def save_checkpoint(
 
 
 def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
-    state = torch.load(checkpoint_path(path), weights_only=False)
+    # On the CPU whatever device trained it: a GPU run is evaluated anywhere, and resuming
+    # copies every tensor onto the agent's own device.
+    state = torch.load(checkpoint_path(path), weights_only=False, map_location="cpu")
     if "loggers" not in state:
         raise ValueError(
             f"{checkpoint_path(path)} was written before runs were trained as populations "
@@ -106,6 +108,8 @@ def restore_replay_buffer(
 def restore_rng(state: dict[str, Any]) -> None:
     rng = state["rng"]
     torch.set_rng_state(rng["torch"])
+    if rng.get("cuda") and torch.cuda.is_available():
+        torch.cuda.set_rng_state_all(rng["cuda"])
     np.random.set_state(rng["numpy"])
     random.setstate(rng["python"])
 
@@ -113,6 +117,8 @@ def restore_rng(state: dict[str, Any]) -> None:
 def _rng_state() -> dict[str, Any]:
     return {
         "torch": torch.get_rng_state(),
+        # the learner's draws (target smoothing, replay indices) on a GPU come from its own
+        "cuda": torch.cuda.get_rng_state_all() if torch.cuda.is_initialized() else None,
         "numpy": np.random.get_state(),
         "python": random.getstate(),
     }
