@@ -166,3 +166,15 @@ def test_a_member_whose_physics_goes_unstable_does_not_stop_the_others(
     for member in ("seed0", "seed1"):
         assert summaries[member]["frames"] == 200
         assert [e["frames"] for e in _evals(tmp_path / "unstable" / member)] == [100, 200]
+
+
+def test_the_cli_resumes_a_population_from_its_folder(tiny_overrides, tmp_path):
+    from aac_rl.cli import main
+
+    folder = tmp_path / "cli"
+    assert main(["train", *tiny_overrides("algo=td3", "seeds=[0,1]", run="cli")]) == 0
+    rows = _evals(folder / "seed1")
+    (folder / "seed1" / "summary.json").unlink()  # as if killed after its last checkpoint
+    assert main(["train", f"resume={folder}"]) == 0
+    assert _evals(folder / "seed1") == rows  # nothing redone, nothing duplicated
+    assert (folder / "seed1" / "summary.json").is_file()
