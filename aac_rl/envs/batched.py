@@ -105,6 +105,7 @@ class BatchedPegInHoleEnv(EnvBase):
         """The latest output of every member (row i = member i), written in place."""
         self._reward = np.zeros((n, 1), dtype=_numpy_dtype(self.reward_spec.dtype))
         self._done = {key: np.zeros((n, 1), dtype=bool) for key in _DONE_KEYS}
+        self.is_closed = False
 
     # --------------------------------------------------------------------------------- specs
     def _make_specs(self) -> None:
@@ -116,6 +117,7 @@ class BatchedPegInHoleEnv(EnvBase):
         self.full_observation_spec = single.full_observation_spec.expand(*batch)
         self.full_reward_spec = single.full_reward_spec.expand(*batch)
         self.full_done_spec = single.full_done_spec.expand(*batch)
+        single.is_closed = True  # it shares member 0's env: its __del__ must not close that
 
     # ---------------------------------------------------------------------------- seeding
     def set_member_seeds(self, seeds: Sequence[int] | Any) -> None:
@@ -192,8 +194,9 @@ class BatchedPegInHoleEnv(EnvBase):
         return td if self.device is None or self.device.type == "cpu" else td.to(self.device)
 
     def close(self, *, raise_if_closed: bool = True) -> None:
-        for env in self.members:
-            env.close()
+        if not self.is_closed:  # composer's close frees the physics: only once
+            for env in self.members:
+                env.close()
         super().close(raise_if_closed=raise_if_closed)
 
 

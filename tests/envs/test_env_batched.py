@@ -1,6 +1,8 @@
 """The batched env: specs, member-for-member equality with ``make_env``, partial resets,
 per-member randomisation, collectors, an unstable member, bad seeds."""
 
+import gc
+
 import numpy as np
 import pytest
 import torch
@@ -194,6 +196,23 @@ def test_set_seed_and_set_member_seeds():
     assert torch.equal(via_set_seed[1, 1], single["next", "observation"])
     with pytest.raises(ValueError, match="batch shape"):
         env.base_env.set_member_seeds([1, 2, 3, 4])
+
+
+def test_members_outlive_the_spec_wrapper_and_close_once():
+    gc.disable()  # so that the wrapper the specs were read from is collected at a known time
+    try:
+        env = make_batched_env(CONFIG, seeds=[0, 1])
+        env.rollout(2)  # composer compiles the physics at the first reset
+        models = [member.physics.model.ptr for member in env.base_env.members]
+    finally:
+        gc.enable()
+    gc.collect()  # deleting that wrapper must not close member 0
+    env.rollout(2)
+    assert all(member.physics.model.ptr is model
+               for member, model in zip(env.base_env.members, models))
+    env.close()
+    env.close()  # a second close (e.g. from __del__) is harmless
+    assert env.is_closed
 
 
 @pytest.mark.parametrize("seeds, match", [
