@@ -158,6 +158,12 @@ class BatchedPegInHoleEnv(EnvBase):
         stepping = tensordict.get("_step", None)
         indices = (range(len(self.members)) if stepping is None
                    else stepping.reshape(-1).nonzero().flatten().tolist())
+        finite = np.isfinite(actions[indices]).all(-1)
+        if not finite.all():  # before any member steps: no half-stepped batch
+            i = indices[int(np.flatnonzero(~finite)[0])]
+            member = tuple(int(k) for k in np.unravel_index(i, tuple(self.batch_size)))
+            raise ValueError(f"action must be finite numbers in [-1, 1]; member {member} got "
+                             f"{actions[i]!r}")
         reward, done, terminated, truncated = (self._reward, self._done["done"],
                                                self._done["terminated"], self._done["truncated"])
         for i in indices:

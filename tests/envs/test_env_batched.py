@@ -225,6 +225,20 @@ def test_bad_seeds_raise_before_anything_is_built(seeds, match):
         BatchedPegInHoleEnv(CONFIG, seeds=seeds)
 
 
+def test_a_non_finite_action_raises_before_any_member_steps():
+    env = make_batched_env(CONFIG, seeds=[[0, 1], [2, 3]])
+    td = env.reset()
+    action = torch.zeros(2, 2, 6)
+    action[1, 0, 2] = float("nan")
+    with pytest.raises(ValueError, match=r"member \(1, 0\) got"):
+        env.step(td.set("action", action))
+    # No member moved: the next step is the first step of an untouched batch.
+    zero = torch.zeros(2, 2, 6)
+    untouched = make_batched_env(CONFIG, seeds=[[0, 1], [2, 3]])
+    expected = untouched.step(untouched.reset().set("action", zero))["next"]
+    assert (env.step(td.set("action", zero))["next"] == expected).all()
+
+
 def test_bad_randomization_raises_before_anything_is_built():
     with pytest.raises(ValueError, match="randomization.clearance_mm"):
         make_batched_env(CONFIG, randomization=RandomizationConfig(clearance_mm=40.0),
