@@ -232,8 +232,17 @@ def config_dir() -> Path:
     return Path(str(resources.files("aac_rl") / "configs"))
 
 
+def seed_label(seed: int, seeds: Sequence[int] | None) -> str:
+    """``seed3`` for a single run, ``seeds0-1-2`` for a population: the default run folder's
+    last part (the ``${seed_label:${seed},${seeds}}`` resolver of ``configs/train.yaml``)."""
+    if seeds is None:
+        return f"seed{seed}"
+    return "seeds" + "-".join(str(s) for s in seeds)
+
+
 def register_base_configs() -> None:
     """Register the dataclass defaults as the Hydra base node of each config group."""
+    OmegaConf.register_new_resolver("seed_label", seed_label, replace=True)
     store = ConfigStore.instance()
     env_defaults = _plain(PegInHoleConfig())
     env_defaults["randomization"] = _plain(RandomizationConfig())

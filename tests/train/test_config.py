@@ -73,3 +73,10 @@ def test_unknown_preset_is_rejected_by_name():
 def test_invalid_values_name_the_field(override, field):
     with pytest.raises(ValueError, match=field):
         Experiment.from_config(load_config("train", [override]))
+
+
+def test_the_default_run_folder_names_the_seed_or_the_population():
+    from aac_rl.train.config import load_config
+
+    assert load_config("train", ["seed=4"]).output_dir.endswith("_seed4")
+    assert load_config("train", ["seeds=[0,1,2]"]).output_dir.endswith("_seeds0-1-2")
