@@ -1,7 +1,8 @@
 """Checkpoints that survive a kill at any moment.
 
 A run folder holds ``checkpoint.pt`` (agent, counters, RNG states, logger state) and, when the
-replay buffer is saved, a ``buffer-<frames>/`` folder named by the checkpoint that owns it. A
+replay buffer is saved, a ``buffer-<frames>/`` folder named by the checkpoint that owns it
+(``buffer-<checkpoint>-<frames>/`` beside a population's own checkpoint). A
 population of several runs keeps the same content for all its members, stacked, in
 ``population.pt`` beside its members' folders; each member's ``checkpoint.pt`` then holds that
 member alone (a population of one, without the buffer).
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import os
 import random
+import re
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -62,9 +64,11 @@ def save_checkpoint(
     name: str = CHECKPOINT_NAME,
 ) -> Path:
     """Write ``name`` into ``run_dir`` atomically; ``logger_states`` holds one per member."""
+    # Named by the checkpoint that owns it: populations of one suite may share a folder.
+    prefix = "buffer" if name == CHECKPOINT_NAME else f"buffer-{Path(name).stem}"
     buffer_dir = None
     if replay_buffer is not None:
-        buffer_dir = f"buffer-{progress.frames}"
+        buffer_dir = f"{prefix}-{progress.frames}"
         _replace_dir(run_dir / buffer_dir, replay_buffer.dumps)
     state = {
         "agent": agent_state,
@@ -77,8 +81,9 @@ def save_checkpoint(
     tmp = target.with_suffix(".tmp")
     torch.save(state, tmp)
     os.replace(tmp, target)
-    for stale in run_dir.glob("buffer-*"):
-        if stale.name != buffer_dir:
+    owned = re.compile(rf"{re.escape(prefix)}-\d+")
+    for stale in run_dir.glob(f"{prefix}-*"):
+        if owned.fullmatch(stale.name) and stale.name != buffer_dir:
             shutil.rmtree(stale, ignore_errors=True)
     return target
 

@@ -178,3 +178,25 @@ def test_the_cli_resumes_a_population_from_its_folder(tiny_overrides, tmp_path):
     assert main(["train", f"resume={folder}"]) == 0
     assert _evals(folder / "seed1") == rows  # nothing redone, nothing duplicated
     assert (folder / "seed1" / "summary.json").is_file()
+
+
+def test_populations_sharing_a_folder_keep_their_own_replay_buffers(tmp_path):
+    from aac_rl.train.checkpoint import Progress, load_checkpoint, save_checkpoint
+
+    def buffer_of(value: float):
+        buffer = make_population_replay_buffer(size=4, batch_size=2, num_members=2)
+        buffer.extend(TensorDict(x=torch.full((2, 3), value), batch_size=[2, 3]))
+        return buffer
+
+    for frames in (100, 200):  # each population replaces only its own older buffer
+        for name, value in (("population-a.pt", 1.0), ("population-b.pt", 2.0)):
+            save_checkpoint(tmp_path, agent_state={}, progress=Progress(frames=frames),
+                            logger_states=[None, None], replay_buffer=buffer_of(value),
+                            name=name)
+    assert sorted(p.name for p in tmp_path.glob("buffer-*")) == [
+        "buffer-population-a-200", "buffer-population-b-200"]
+    for name, value in (("population-a.pt", 1.0), ("population-b.pt", 2.0)):
+        state = load_checkpoint(tmp_path / name)
+        restored = make_population_replay_buffer(size=4, batch_size=2, num_members=2)
+        restored.loads(tmp_path / state["buffer_dir"])
+        assert (restored.sample()["x"] == value).all()
