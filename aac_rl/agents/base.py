@@ -1,13 +1,21 @@
 """What the trainer needs from an agent, whatever its algorithm.
 
-An agent owns its networks, losses, optimisers and target/snapshot updaters. The trainer only
-collects with ``exploration_policy``, evaluates ``policy``, appends ``env_transforms()`` to the
-envs they run in, hands every collected batch to ``observe``, stores its ``replay_keys`` in the
-replay buffer and hands every replay sample to ``update``, and checkpoints ``state_dict``.
+An :class:`Agent` owns its networks, losses, optimisers and target/snapshot updaters. It
+collects with ``exploration_policy``, is evaluated through ``policy``, needs
+``env_transforms()`` on the envs they run in, sees every collected batch in ``observe``, stores
+its ``replay_keys`` in the replay buffer, learns from every replay sample in ``update``, and
+checkpoints ``state_dict``.
+
+The trainer drives a :class:`PopulationAgent`: the same interface for ``num_members`` runs
+trained in lockstep — collected batches ``[N, frames]``, replay samples ``[N, B]``, metrics
+``[N]`` — plus what each member needs to be a single run of its own (``member_policy``,
+``member_state_dict``). The DDPG / TD3 / AAC agent is one natively; any other :class:`Agent`
+trains as a population of one (:class:`~aac_rl.agents.population_of_one.PopulationOfOne`).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, Protocol, runtime_checkable
 
 from tensordict import NestedKey, TensorDictBase
@@ -50,3 +58,22 @@ class Agent(Protocol):
         """Everything needed to resume: networks, optimisers, updaters, counters."""
 
     def load_state_dict(self, state: dict[str, Any]) -> None: ...
+
+
+@runtime_checkable
+class PopulationAgent(Agent, Protocol):
+    """An :class:`Agent` of ``num_members`` runs whose inputs and outputs carry a leading run
+    dimension: ``observe`` takes ``[N, frames]`` batches, ``update`` ``[N, B]`` samples (each
+    row one run's own transitions) and both return metrics of batch ``[N]``; ``policy`` and
+    ``exploration_policy`` act on envs of batch ``[N, ...]``."""
+
+    num_members: int
+
+    def member_policy(self, member: int) -> TensorDictModuleBase:
+        """The deterministic policy of one run, for an env without a run dimension."""
+
+    def member_state_dict(self, member: int) -> dict[str, Any]:
+        """One run's state, in the format of a population of one's ``state_dict``."""
+
+    def load_member_state_dicts(self, states: Sequence[dict[str, Any]]) -> None:
+        """Load one ``member_state_dict`` per run (e.g. the ``init_from`` sources)."""

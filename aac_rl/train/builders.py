@@ -3,22 +3,39 @@ logger), in the spirit of TorchRL's ``sota-implementations/*/utils.py``."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
-from torchrl.data import LazyTensorStorage, ReplayBuffer
+import torch
 from torchrl.envs import EnvBase
 from torchrl.record.loggers import Logger, get_logger
 
-from aac_rl.agents import Agent, make_actor_critic_agent
-from aac_rl.envs import PegInHoleConfig, RandomizationConfig, make_env
+from aac_rl.agents import Agent, PopulationAgent, make_actor_critic_agent
+from aac_rl.agents.population_of_one import PopulationOfOne
+from aac_rl.envs import PegInHoleConfig, RandomizationConfig, make_batched_env, make_env
 from aac_rl.hrl import AdInfoHRLConfig, make_adinfohrl_agent
 from aac_rl.train.config import AlgorithmConfig, LoggerConfig
+from aac_rl.train.evaluation import episode_seeds
 
 
-def make_agent(config: AlgorithmConfig, env: EnvBase, device: str = "cpu") -> Agent:
+def make_agent(
+    config: AlgorithmConfig,
+    env: EnvBase,
+    device: str = "cpu",
+    seeds: Sequence[int] | None = None,
+) -> PopulationAgent:
+    """The agent of a population, one run per seed (``None``: one run, initialised from the
+    global generator as it stands). ``env`` is one member's env."""
     if isinstance(config, AdInfoHRLConfig):
-        return make_adinfohrl_agent(config, env, device=device)
-    return make_actor_critic_agent(config, env, device=device)
+        if seeds is not None and len(seeds) > 1:
+            raise ValueError(
+                f"seeds={list(seeds)}: algo=adinfohrl trains one seed per process (its option "
+                "actor is not stacked over runs); give one seed"
+            )
+        if seeds is not None:
+            torch.manual_seed(seeds[0])
+        return PopulationOfOne(make_adinfohrl_agent(config, env, device=device))
+    return make_actor_critic_agent(config, env, device=device, seeds=seeds)
 
 
 def make_agent_env(
@@ -35,8 +52,39 @@ def make_agent_env(
     return env
 
 
-def make_replay_buffer(size: int, batch_size: int) -> ReplayBuffer:
-    return ReplayBuffer(storage=LazyTensorStorage(size), batch_size=batch_size)
+def make_population_env(
+    env_config: PegInHoleConfig,
+    randomization: RandomizationConfig | None,
+    agent: PopulationAgent,
+    *,
+    seeds: Sequence[int] | Sequence[Sequence[int]],
+    device: str | torch.device = "cpu",
+) -> EnvBase:
+    """One env of batch ``np.shape(seeds)`` (``[N]`` to collect, ``[N, E]`` to evaluate):
+    member ``i`` is the agent env of seed ``seeds[i]``, with its own domain randomisation
+    and episode boundaries (partial resets), plus the transforms the agent's policy needs.
+    """
+    env = make_batched_env(env_config, randomization=randomization, seeds=seeds, device=device)
+    for transform in agent.env_transforms():
+        env.append_transform(transform)
+    return env
+
+
+def make_population_eval_env(
+    env_config: PegInHoleConfig,
+    randomization: RandomizationConfig | None,
+    agent: PopulationAgent,
+    *,
+    seeds: Sequence[int],
+    episodes: int,
+    device: str | torch.device = "cpu",
+) -> EnvBase:
+    """The ``[N, episodes]`` env :func:`~aac_rl.train.evaluation.evaluate_batched` steps: row
+    ``n`` holds the evaluation episodes of the run of evaluation seed ``seeds[n]`` (it
+    re-seeds them before every evaluation). On ``device``, where the policy acts."""
+    return make_population_env(
+        env_config, randomization, agent, seeds=episode_seeds(seeds, episodes), device=device
+    )
 
 
 def make_logger(

@@ -1,7 +1,11 @@
 """Checkpoints that survive a kill at any moment.
 
 A run folder holds ``checkpoint.pt`` (agent, counters, RNG states, logger state) and, when the
-replay buffer is saved, a ``buffer-<frames>/`` folder named by the checkpoint that owns it.
+replay buffer is saved, a ``buffer-<frames>/`` folder named by the checkpoint that owns it
+(``buffer-<checkpoint>-<frames>/`` beside a population's own checkpoint). A
+population of several runs keeps the same content for all its members, stacked, in
+``population.pt`` beside its members' folders; each member's ``checkpoint.pt`` then holds that
+member alone (a population of one, without the buffer).
 Everything is written beside its final name and moved into place with an atomic rename, the
 checkpoint last; older buffer folders are deleted only after that. So whatever instant a run is
 killed at, the folder holds one complete, consistent checkpoint.
@@ -11,6 +15,7 @@ from __future__ import annotations
 
 import os
 import random
+import re
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,6 +26,7 @@ import torch
 from torchrl.data import ReplayBuffer
 
 CHECKPOINT_NAME = "checkpoint.pt"
+POPULATION_CHECKPOINT_NAME = "population.pt"
 
 
 @dataclass
@@ -34,9 +40,9 @@ class Progress:
     seconds: dict[str, float] = field(default_factory=dict)
     """Wall seconds per phase (collect, update, ...), summed over every process that worked
     on the run, so a resumed or extended run reports its whole cost."""
-    learning: dict[str, list[float]] = field(default_factory=dict)
-    """``train/*`` metric -> [sum, count] over the batches since the last evaluation; the
-    means join that evaluation's row of ``metrics.jsonl``."""
+    learning: list[dict[str, list[float]]] = field(default_factory=list)
+    """Per member: ``train/*`` metric -> [sum, count] over the batches since the last
+    evaluation; the means join that evaluation's row of the member's ``metrics.jsonl``."""
 
 
 def checkpoint_path(path: str | os.PathLike) -> Path:
@@ -53,32 +59,45 @@ def save_checkpoint(
     *,
     agent_state: dict[str, Any],
     progress: Progress,
-    logger_state: dict[str, Any] | None,
+    logger_states: list[dict[str, Any] | None],
     replay_buffer: ReplayBuffer | None,
+    name: str = CHECKPOINT_NAME,
 ) -> Path:
+    """Write ``name`` into ``run_dir`` atomically; ``logger_states`` holds one per member."""
+    # Named by the checkpoint that owns it: populations of one suite may share a folder.
+    prefix = "buffer" if name == CHECKPOINT_NAME else f"buffer-{Path(name).stem}"
     buffer_dir = None
     if replay_buffer is not None:
-        buffer_dir = f"buffer-{progress.frames}"
+        buffer_dir = f"{prefix}-{progress.frames}"
         _replace_dir(run_dir / buffer_dir, replay_buffer.dumps)
     state = {
         "agent": agent_state,
         "progress": vars(progress).copy(),
         "rng": _rng_state(),
-        "logger": logger_state,
+        "loggers": logger_states,
         "buffer_dir": buffer_dir,
     }
-    target = run_dir / CHECKPOINT_NAME
+    target = run_dir / name
     tmp = target.with_suffix(".tmp")
     torch.save(state, tmp)
     os.replace(tmp, target)
-    for stale in run_dir.glob("buffer-*"):
-        if stale.name != buffer_dir:
+    owned = re.compile(rf"{re.escape(prefix)}-\d+")
+    for stale in run_dir.glob(f"{prefix}-*"):
+        if owned.fullmatch(stale.name) and stale.name != buffer_dir:
             shutil.rmtree(stale, ignore_errors=True)
     return target
 
 
 def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
-    return torch.load(checkpoint_path(path), weights_only=False)
+    # On the CPU whatever device trained it: a GPU run is evaluated anywhere, and resuming
+    # copies every tensor onto the agent's own device.
+    state = torch.load(checkpoint_path(path), weights_only=False, map_location="cpu")
+    if "loggers" not in state:
+        raise ValueError(
+            f"{checkpoint_path(path)} was written before runs were trained as populations "
+            "(its networks are not stacked along a run dimension); retrain it with this version"
+        )
+    return state
 
 
 def restore_replay_buffer(
@@ -94,6 +113,8 @@ def restore_replay_buffer(
 def restore_rng(state: dict[str, Any]) -> None:
     rng = state["rng"]
     torch.set_rng_state(rng["torch"])
+    if rng.get("cuda") and torch.cuda.is_available():
+        torch.cuda.set_rng_state_all(rng["cuda"])
     np.random.set_state(rng["numpy"])
     random.setstate(rng["python"])
 
@@ -101,6 +122,8 @@ def restore_rng(state: dict[str, Any]) -> None:
 def _rng_state() -> dict[str, Any]:
     return {
         "torch": torch.get_rng_state(),
+        # the learner's draws (target smoothing, replay indices) on a GPU come from its own
+        "cuda": torch.cuda.get_rng_state_all() if torch.cuda.is_initialized() else None,
         "numpy": np.random.get_state(),
         "python": random.getstate(),
     }
