@@ -10,7 +10,7 @@
 
 from aac_rl.hrl.agent import AdInfoHRLAgent, make_adinfohrl_agent, make_adinfohrl_loss
 from aac_rl.hrl.config import AdInfoHRLConfig
-from aac_rl.hrl.loss import AdInfoHRLLoss, information_term
+from aac_rl.hrl.loss import AdInfoHRLLoss, information_term, normalised_importance_weights
 from aac_rl.hrl.option_actor import (
     OPTION_ACTION_KEY,
     OPTION_KEY,
@@ -32,6 +32,7 @@ __all__ = [
     "OptionActor",
     "OptionNetwork",
     "information_term",
+    "normalised_importance_weights",
     "make_adinfohrl_agent",
     "make_adinfohrl_loss",
     "option_primer",

@@ -1,13 +1,13 @@
 """The adInfoHRL agent: networks, losses, optimisers, target updater and the three schedules.
 
-Schedules (DESIGN.md §3, official code):
+Schedules (the paper and its official code, docs/hrl.md):
 
 * every replay sample: one critic step (:meth:`AdInfoHRLAgent.update`);
-* every ``policy_delay`` critic steps: one option-policy step and a soft update of the target
-  heads and critics;
-* every ``option_update_every`` collected frames (:meth:`AdInfoHRLAgent.observe`):
-  ``option_update_iters`` option-network steps on the on-policy buffer of the frames collected
-  since the last one, then the buffer is cleared.
+* every ``policy_delay`` critic steps: one option-policy step, on the critic's sample or on a
+  separate one of ``policy_batch_size`` rows, and a soft update of the target heads and critics;
+* every ``option_update_every`` collected frames (:meth:`AdInfoHRLAgent.observe`), and once at
+  ``learning_starts`` if that is set: ``option_update_iters`` option-network steps on the
+  on-policy buffer of the frames collected since the last one, then the buffer is cleared.
 
 The behaviour density that weights the option-network loss is the gating probability of the
 acting option (at its selection step) times the Gaussian exploration density of the action;
@@ -25,6 +25,7 @@ from typing import Any
 import torch
 from tensordict import NestedKey, TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModuleBase, TensorDictSequential
+from torch import nn
 from torch.distributions import Normal
 from torchrl.data import Bounded, LazyTensorStorage, ReplayBuffer
 from torchrl.envs import EnvBase, Transform
@@ -147,9 +148,19 @@ class AdInfoHRLAgent:
         )
         self.option_buffer.extend(transitions)
         self.frames += batch.numel()
-        if self.frames >= (self.option_updates + 1) * self.config.option_update_every:
+        if self._option_training_due():
             return self._train_option_network()
         return None
+
+    def _option_training_due(self) -> bool:
+        """Training k is due at ``k * option_update_every`` frames, k = 1, 2, ...; with
+        ``learning_starts`` set, training 0 at ``learning_starts`` frames (the official code's
+        ``total > 1e3 and total >= option_ite * option_batch_size``)."""
+        config = self.config
+        if config.learning_starts is None:
+            return self.frames >= (self.option_updates + 1) * config.option_update_every
+        due_at = max(self.option_updates * config.option_update_every, config.learning_starts)
+        return self.frames >= due_at
 
     def _train_option_network(self) -> TensorDictBase:
         data = self.loss.add_advantage(self.option_buffer[:])
@@ -168,24 +179,44 @@ class AdInfoHRLAgent:
         """One critic step; every ``policy_delay``-th call also an option-policy step and a soft
         target update.
 
+        With ``policy_batch_size`` set, ``sample`` holds ``config.replay_sample_size`` rows drawn
+        uniformly: the first ``batch_size`` are the critic's minibatch and the rest the option
+        policies' — two independent uniform draws, as the official code's two ``sample_batch``
+        calls. Otherwise the option policies step on the critic's sample.
+
         Returns ``loss_qvalue`` always, ``loss_actor`` and ``option_fraction`` (share of the
         sample assigned to each option) on the calls that step the option policies.
         """
         sample = sample.to(self.device)
-        loss_qvalue, _ = self.loss.value_loss(sample)
+        critic_sample, policy_sample = self._split(sample)
+        loss_qvalue, _ = self.loss.value_loss(critic_sample)
         self.critic_optimizer.zero_grad(set_to_none=True)
         loss_qvalue.backward()
         self.critic_optimizer.step()
         self.updates += 1
         metrics = TensorDict(loss_qvalue=loss_qvalue.detach())
         if self.updates % self.config.policy_delay == 0:
-            loss_actor, metadata = self.loss.actor_loss(sample)
+            loss_actor, metadata = self.loss.actor_loss(policy_sample)
             self.actor_optimizer.zero_grad(set_to_none=True)
             loss_actor.backward()
             self.actor_optimizer.step()
             self.target_updater.step()
             metrics.update(loss_actor=loss_actor.detach(), **metadata)
         return metrics
+
+    def _split(self, sample: TensorDictBase) -> tuple[TensorDictBase, TensorDictBase]:
+        """(critic minibatch, option-policy minibatch) of one replay sample."""
+        config = self.config
+        if config.policy_batch_size is None:
+            return sample, sample
+        if sample.batch_size != (config.replay_sample_size,):
+            raise ValueError(
+                f"with policy_batch_size={config.policy_batch_size}, update needs a sample of "
+                f"replay_sample_size={config.replay_sample_size} rows (batch_size "
+                f"{config.batch_size} for the critic, then the option policies'), got "
+                f"batch size {list(sample.batch_size)}"
+            )
+        return sample[: config.batch_size], sample[config.batch_size :]
 
     # ------------------------------------------------------------------ checkpoints
     def state_dict(self) -> dict[str, Any]:
@@ -219,6 +250,16 @@ class AdInfoHRLAgent:
         self.option_updates = state["option_updates"]
 
 
+def uniform_last_layer_(module: nn.Module, bound: float) -> None:
+    """Draws the weights and biases of ``module``'s last ``nn.Linear`` from U(-bound, bound),
+    as ``make_actor(last_layer_init=...)`` does for a policy's output layer."""
+    linear = [layer for layer in module.modules() if isinstance(layer, nn.Linear)]
+    if not linear:
+        raise ValueError(f"{type(module).__name__} has no nn.Linear layer to initialise")
+    nn.init.uniform_(linear[-1].weight, -bound, bound)
+    nn.init.uniform_(linear[-1].bias, -bound, bound)
+
+
 def make_adinfohrl_loss(
     config: AdInfoHRLConfig, observation_dim: int, action_spec: Bounded
 ) -> AdInfoHRLLoss:
@@ -239,6 +280,12 @@ def make_adinfohrl_loss(
     option_network = OptionNetwork(
         observation_dim, action_dim, config.num_options, config.option_hidden_sizes
     )
+    if config.critic_last_layer_init is not None:
+        for critic in critics:
+            uniform_last_layer_(critic, config.critic_last_layer_init)
+    if config.option_last_layer_init is not None:
+        uniform_last_layer_(option_network.encoder, config.option_last_layer_init)
+        uniform_last_layer_(option_network.decoder, config.option_last_layer_init)
     loss = AdInfoHRLLoss(
         heads,
         critics,
@@ -251,6 +298,7 @@ def make_adinfohrl_loss(
         c_reg=config.c_reg,
         perturbation=config.perturbation,
         objective=config.objective,
+        importance_weights=config.importance_weights,
     )
     loss.make_value_estimator(gamma=config.gamma)
     return loss

@@ -1,7 +1,7 @@
 """AdInfoHRLLoss: the TD3 critic, the option policies and the option network of adInfoHRL.
 
 Three losses on one set of parameters, each a method returning ``(loss, metadata)`` as
-TorchRL's ``TD3Loss`` does, because they run on different schedules (DESIGN.md §3):
+TorchRL's ``TD3Loss`` does, because they run on different schedules (docs/hrl.md):
 
 * :meth:`~AdInfoHRLLoss.value_loss`, every critic step: twin-critic TD3 target whose next
   option is *sampled* from the gating softmax over target Q1 values, then the target head of
@@ -33,7 +33,7 @@ from torchrl.data import Bounded
 from torchrl.objectives import LossModule, ValueEstimators
 from torchrl.objectives.utils import dispatch_value_estimator
 
-from aac_rl.hrl.config import OBJECTIVES, Objective
+from aac_rl.hrl.config import IMPORTANCE_WEIGHTS, OBJECTIVES, ImportanceWeights, Objective
 from aac_rl.hrl.option_actor import (
     STATE_ACTION_VALUE_KEY,
     gather_option,
@@ -71,6 +71,26 @@ def information_term(probs: Tensor, weights: Tensor, c_ent: float, objective: Ob
     raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
 
 
+def normalised_importance_weights(
+    advantage: Tensor, behaviour_log_prob: Tensor, kind: ImportanceWeights
+) -> Tensor:
+    """Importance weights of a minibatch ``[B]``, normalised to mean 1.
+
+    * ``"advantage"``: W ∝ exp(A - max A) / p_behaviour (the paper), computed as a softmax in
+      log space: the same numbers without overflow;
+    * ``"inverse_density"``: W ∝ 1 / p_behaviour, what the official code's
+      ``tf.exp(Advantage - np.max(Advantage)) / sampling_prob`` evaluates to, since numpy's
+      max of a symbolic TensorFlow 1 tensor is that tensor and the exponent is 0.
+    """
+    if kind == "advantage":
+        log_weights = advantage - behaviour_log_prob
+    elif kind == "inverse_density":
+        log_weights = -behaviour_log_prob
+    else:
+        raise ValueError(f"importance_weights must be one of {IMPORTANCE_WEIGHTS}, got {kind!r}")
+    return log_weights.softmax(0) * log_weights.shape[0]
+
+
 class AdInfoHRLLoss(LossModule):
     """adInfoHRL on top of TD3 (Osa, Tangkaratt & Sugiyama, ICLR 2019).
 
@@ -83,8 +103,9 @@ class AdInfoHRLLoss(LossModule):
         option_network: p(o|s,a) encoder-decoder.
         action_spec: bounds of the action, to clamp the smoothed target actions.
         policy_noise, noise_clip: TD3 target-policy smoothing.
-        info_coef, c_ent, c_reg, perturbation, objective: option-network loss, see
-            :meth:`option_loss` and :func:`information_term`.
+        info_coef, c_ent, c_reg, perturbation, objective, importance_weights: option-network
+            loss, see :meth:`option_loss`, :func:`normalised_importance_weights` and
+            :func:`information_term`.
     """
 
     @dataclass
@@ -137,6 +158,7 @@ class AdInfoHRLLoss(LossModule):
         c_reg: float = 1.0,
         perturbation: float = 0.04,
         objective: Objective = "paper",
+        importance_weights: ImportanceWeights = "advantage",
     ) -> None:
         super().__init__()
         num_options, num_critics = len(actor_network), len(qvalue_network)
@@ -150,6 +172,7 @@ class AdInfoHRLLoss(LossModule):
                 f"{num_options} heads were given"
             )
         check_choice("objective", objective, OBJECTIVES)
+        check_choice("importance_weights", importance_weights, IMPORTANCE_WEIGHTS)
         if not isinstance(action_spec, Bounded):
             raise ValueError(f"action_spec must be Bounded, got {type(action_spec).__name__}")
         for name, value in (
@@ -180,6 +203,7 @@ class AdInfoHRLLoss(LossModule):
         self.c_reg = c_reg
         self.perturbation = perturbation
         self.objective = objective
+        self.importance_weights = importance_weights
 
     # ------------------------------------------------------------------ value estimation
     def make_value_estimator(self, value_type: ValueEstimators | None = None, **hyperparams):
@@ -332,8 +356,7 @@ class AdInfoHRLLoss(LossModule):
     def option_loss(self, tensordict: TensorDictBase) -> tuple[Tensor, dict[str, Tensor]]:
         """Option-network loss on an on-policy minibatch holding advantage and behaviour log-prob.
 
-        Importance weights W ∝ exp(A - max A) / p_behaviour, normalised to mean 1 (computed
-        as a softmax in log space, the same numbers without overflow). ``"paper"`` averages
+        Importance weights as :func:`normalised_importance_weights` makes them. ``"paper"`` averages
         every per-sample term over the batch; ``"authors_code"`` is the official code's
         minimised quantity as written: the per-sample MAE summed over the batch plus the batch
         size times (λ · information term + c_reg · KL summed over the batch).
@@ -343,8 +366,11 @@ class AdInfoHRLLoss(LossModule):
             tensordict.get(keys.observation), tensordict.get(keys.action)
         )
         batch = x.shape[0]
-        log_weights = tensordict.get(keys.advantage) - tensordict.get(keys.behaviour_log_prob)
-        weights = (log_weights.softmax(0) * batch).detach()
+        weights = normalised_importance_weights(
+            tensordict.get(keys.advantage),
+            tensordict.get(keys.behaviour_log_prob),
+            self.importance_weights,
+        ).detach()
 
         logits, reconstruction = self.option_network(x)
         probs = logits.softmax(-1)

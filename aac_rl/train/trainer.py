@@ -78,12 +78,17 @@ def train(experiment: Experiment, *, resume: bool = False) -> dict:
     agent = make_agent(algo, spec_env, device=run.device)
     spec_env.close()
     eval_env = make_agent_env(experiment.env, experiment.randomization, agent, seed=run.seed)
-    replay_buffer = make_replay_buffer(run.buffer_size, algo.batch_size)
+    # adInfoHRL's config may ask for more rows per update (a separate option-policy minibatch)
+    # and for learning before its policy acts (learning_starts); other algorithms do neither.
+    replay_buffer = make_replay_buffer(
+        run.buffer_size, getattr(algo, "replay_sample_size", algo.batch_size)
+    )
     random_frames, source = algo.init_random_frames, {}
+    first_update = getattr(algo, "first_update_frame", random_frames)
     if run.init_from is not None:
         source = _load_for_transfer(agent, run.init_from)
-        random_frames = 0
-    learning_starts = max(random_frames, algo.batch_size)
+        random_frames = first_update = 0
+    learning_starts = max(first_update, algo.batch_size)
 
     progress, logger_state, last_eval = Progress(next_eval=run.eval_every), None, {}
     if resume and (run_dir / CHECKPOINT_NAME).exists():

@@ -36,7 +36,7 @@ def test_paper_objective_prefers_confident_balanced_options():
 
 
 def test_authors_code_objective_as_written_prefers_uniform_assignment():
-    """Documents the sign caution of DESIGN.md: the official code's term favours uniformity."""
+    """Documents the sign caution of docs/hrl.md: the official code's term favours uniformity."""
     weights = torch.ones(BATCH)
     score = {
         name: information_term(probs, weights, c_ent=4.0, objective="authors_code").item()
@@ -194,7 +194,7 @@ def test_paper_objective_learns_one_confident_option_per_cluster():
 
 
 def test_authors_code_objective_learns_uncertain_assignments():
-    """The official code's sign drives p(o|x) towards uniform: the caution of DESIGN.md §3."""
+    """The official code's sign drives p(o|x) towards uniform: the caution in docs/hrl.md."""
     probs = _train_on_two_clusters("authors_code")
     assert probs.max(-1).values.mean() < 0.6
 
