@@ -10,5 +10,5 @@ pay for torch and matplotlib)::
     from aac_rl.experiments.grid import expand                   # its runs and their folders
     from aac_rl.experiments.runner import run_suite              # run what is unfinished
     from aac_rl.experiments.report import ReportConfig, make_report
-    from aac_rl.experiments.stats import interquartile_mean, bootstrap_ci, frames_to_threshold
+    from aac_rl.experiments.stats import interval_estimate, improvement_estimate   # rliable
 """

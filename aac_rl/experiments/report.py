@@ -1,5 +1,9 @@
 """``aac-rl plot``: a suite folder -> learning-curve and transfer figures plus a results table.
 
+Per task of the learning curves it also aggregates the final success rates over the settings
+with rliable (IQM, optimality gap, probability of improvement over a baseline, each with its
+stratified-bootstrap interval) and draws their performance profiles.
+
 Everything is read from the folder: the spec from ``suite.json`` and the runs it implies, the
 evaluations from each run's files. So the report of a finished suite can be rebuilt at any time,
 and that of a running one shows what is there so far.
@@ -18,12 +22,16 @@ from aac_rl.experiments.manifest import read_manifest
 from aac_rl.experiments.plots import Panel, Series, plot_panels
 from aac_rl.experiments.results import load_curves, load_tests
 from aac_rl.experiments.spec import Condition
+from aac_rl.experiments.stats import performance_profiles
 from aac_rl.experiments.tables import (
     RETURN,
     SUCCESS,
     TableOptions,
+    aggregate_columns,
+    aggregate_rows,
     columns,
     markdown_table,
+    success_matrix,
     table_row,
 )
 from aac_rl.validation import check_int
@@ -31,6 +39,11 @@ from aac_rl.validation import check_int
 REPORT_NAME = "results.md"
 MODE_LABELS = {"test": "tested", "retrain": "re-trained", "scratch": "from scratch"}
 """The three ways to a transfer target, in the order of the table rows."""
+BASELINE = "td3"
+"""The algorithm the aggregate tables compare every other one with (if the suite has it;
+otherwise its first algorithm)."""
+PROFILE_THRESHOLDS = tuple(i / 20 for i in range(21))
+"""Final success rates τ at which a performance profile counts the runs scoring above τ."""
 
 
 @dataclass(frozen=True)
@@ -112,6 +125,9 @@ def make_report(config: ReportConfig) -> list[Path]:
             for condition in (Condition(task, setting) for setting in spec.settings)
         ]
         figures += _figures(panels, config.metrics, out, f"curves_{task}", f"{task} peg-in-hole")
+        aggregate, profile = _aggregate(task, panels, config, out)
+        lines.extend(aggregate)
+        figures += profile
 
     if spec.transfers:
         lines.append(f"## Transfers (source: {spec.frames} frames; target: "
@@ -133,6 +149,48 @@ def make_report(config: ReportConfig) -> list[Path]:
     table_path = out / REPORT_NAME
     table_path.write_text("\n".join(lines))
     return [*figures, table_path]
+
+
+def _aggregate(task: str, panels: Sequence[Panel], config: ReportConfig, out: Path
+               ) -> tuple[list[str], list[Path]]:
+    """The aggregate table over ``panels`` (one per setting) and the performance profiles of
+    the final success rates, for the algorithms evaluated in every setting."""
+    per_panel = [{s.color_key: s.curves for s in panel.series} for panel in panels]
+    names = [name for name in dict.fromkeys(k for p in per_panel for k in p)
+             if all(name in p for p in per_panel)]
+    if not names:
+        return [], []
+    curves = {name: [p[name] for p in per_panel] for name in names}
+    baseline = BASELINE if BASELINE in curves else names[0]
+    lines = [f"### {task}: aggregate over the {len(panels)} setting(s)\n",
+             markdown_table(aggregate_columns(config.table, baseline),
+                            aggregate_rows(curves, config.table, baseline))]
+    profiles, bands = performance_profiles(
+        {name: success_matrix(per_setting, config.table) for name, per_setting in curves.items()},
+        PROFILE_THRESHOLDS, resamples=config.table.bootstrap_resamples,
+        confidence=config.table.confidence, seed=config.table.seed)
+    path = out / f"curves_{task}_profile.png"
+    _plot_profiles(profiles, bands, path, title=f"{task} peg-in-hole: final success, all settings")
+    return lines, [path]
+
+
+def _plot_profiles(profiles: Mapping[str, Any], bands: Mapping[str, Any], path: Path, *,
+                   title: str) -> None:
+    """rliable's performance-profile plot: per algorithm the fraction of runs whose final
+    success rate exceeds τ, with its confidence band."""
+    import matplotlib.pyplot as plt  # after plots.py has chosen the Agg backend
+    from rliable import plot_utils
+
+    fig, ax = plt.subplots(figsize=(6.0, 4.0))
+    plot_utils.plot_performance_profiles(
+        profiles, list(PROFILE_THRESHOLDS), performance_profile_cis=bands, ax=ax,
+        xlabel=r"final success rate $\tau$", ylabel=r"fraction of runs with success $> \tau$")
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
 
 def _figures(panels: Sequence[Panel], metrics: Sequence[str], out: Path, stem: str, title: str
@@ -177,6 +235,12 @@ def _legend(options: TableOptions) -> str:
         "*drops* = evaluations below that rate after a seed first reached it, summed over seeds "
         "(in how many seeds; stability); "
         "*return spread* = std of all last-window returns of all seeds (stability); *IQM* = "
-        f"interquartile mean of the last-window scores with a {100 * options.confidence:g}% "
-        f"percentile bootstrap CI over seeds ({options.bootstrap_resamples} resamples).\n"
+        "interquartile mean over seeds of their final scores with a "
+        f"{100 * options.confidence:g}% percentile stratified-bootstrap CI over seeds "
+        f"({options.bootstrap_resamples} resamples, rliable). *Aggregate* tables pool the "
+        "final success rates of a task's settings as a (seeds, settings) matrix: IQM, "
+        "*optimality gap* (mean shortfall from success rate 1; lower is better) and "
+        "*P(better than* baseline*)* (probability that a run beats one of the baseline on the "
+        "same setting), seeds resampled within each setting; *frames* is the smallest "
+        "budget any of the algorithm's settings has reached so far.\n"
     )

@@ -1,55 +1,159 @@
-"""The few statistics of the results table, in numpy.
+"""The statistics of the results tables: per-seed summaries in numpy, aggregates through rliable.
 
-The interquartile mean and its percentile-bootstrap confidence interval follow Agarwal et al.,
-"Deep RL at the Edge of the Statistical Precipice" (NeurIPS 2021): with a handful of seeds the
-IQM is less noisy than the median and less outlier-driven than the mean. The bootstrap resamples
-*seeds* (rows), each with all of its evaluations, because seeds are the independent units.
-Standard deviations are population ones (``ddof=0``), the same as the ±std bands of the curves.
+The aggregate statistics follow Agarwal et al., "Deep RL at the Edge of the Statistical
+Precipice" (NeurIPS 2021), computed by its library, `rliable
+<https://github.com/google-research/rliable>`_: interquartile mean (IQM; with a handful of
+seeds less noisy than the median and less outlier-driven than the mean), optimality gap,
+probability of improvement, performance profiles, each with a percentile confidence interval
+from rliable's *stratified* bootstrap, which resamples runs (seeds, the independent units) with
+replacement within each task. Scores are arranged as rliable expects: ``(runs, tasks)``, one
+score per run and task (here a seed's mean over its last evaluations); a 1-D array is one
+task. Standard deviations elsewhere are population ones (``ddof=0``), the same as the ±std
+bands of the curves.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import contextlib
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from typing import NamedTuple
 
 import numpy as np
+from rliable import library as rly
+from rliable import metrics as rly_metrics
+
+Statistic = Callable[[np.ndarray], float]
 
 
-def interquartile_mean(values: np.ndarray) -> float:
-    """Mean of the middle 50% of ``values`` (all axes pooled): a 25% trimmed mean, trimming
-    ``floor(n / 4)`` values from each end as ``scipy.stats.trim_mean(x, 0.25)`` does."""
-    flat = np.sort(np.asarray(values, dtype=float).ravel())
-    if flat.size == 0:
+class Estimate(NamedTuple):
+    """A point estimate and its confidence interval."""
+
+    point: float
+    low: float
+    high: float
+
+
+def interquartile_mean(scores: np.ndarray) -> float:
+    """Mean of the middle 50% of all ``scores`` pooled (rliable's ``aggregate_iqm``: a 25%
+    trimmed mean, trimming ``floor(n / 4)`` values from each end)."""
+    scores = np.asarray(scores, dtype=float)
+    if scores.size == 0:
         raise ValueError("interquartile_mean of no values")
-    cut = flat.size // 4
-    return float(flat[cut:flat.size - cut].mean())
+    return float(rly_metrics.aggregate_iqm(scores))
 
 
-def bootstrap_ci(
+def optimality_gap(scores: np.ndarray, target: float = 1.0) -> float:
+    """How far the scores fall short of ``target`` on average, scores above it counting as
+    ``target`` (rliable's ``aggregate_optimality_gap``; lower is better). For success rates,
+    ``target=1``: the mean shortfall from always succeeding."""
+    scores = np.asarray(scores, dtype=float)
+    if scores.size == 0:
+        raise ValueError("optimality_gap of no values")
+    return float(rly_metrics.aggregate_optimality_gap(scores, gamma=target))
+
+
+def probability_of_improvement(scores_x: np.ndarray, scores_y: np.ndarray) -> float:
+    """P(X > Y): the chance that a run of X scores higher than a run of Y on the same task
+    (ties count half), averaged over tasks (rliable's Mann-Whitney based estimate)."""
+    x, y = _runs_by_tasks(scores_x, "scores_x"), _runs_by_tasks(scores_y, "scores_y")
+    if x.shape[1] != y.shape[1]:
+        raise ValueError(f"scores_x has {x.shape[1]} tasks and scores_y {y.shape[1]}; "
+                         "allowed: the same tasks")
+    return float(rly_metrics.probability_of_improvement(x, y))
+
+
+def interval_estimate(
     scores: np.ndarray,
-    statistic: Callable[[np.ndarray], float] = interquartile_mean,
+    statistic: Statistic = interquartile_mean,
     *,
     resamples: int = 2000,
     confidence: float = 0.95,
     seed: int = 0,
-) -> tuple[float, float]:
-    """Percentile bootstrap interval of ``statistic`` over the rows (seeds) of ``scores``.
+) -> Estimate:
+    """``statistic`` of ``scores`` ``(runs, tasks)`` with its percentile stratified-bootstrap
+    confidence interval (rliable's ``get_interval_estimates``): each resample draws as many
+    runs as there are, with replacement, within each task."""
+    scores = _runs_by_tasks(scores, "scores")
+    _check_bootstrap(resamples, confidence)
+    with _seeded_numpy(seed):
+        points, intervals = rly.get_interval_estimates(
+            {"scores": scores}, lambda s: np.array([statistic(s)]), reps=resamples,
+            confidence_interval_size=confidence, method="percentile")
+    low, high = intervals["scores"].ravel()
+    return Estimate(float(points["scores"][0]), float(low), float(high))
 
-    ``scores`` is (seeds, evaluations); each resample draws as many rows as there are, with
-    replacement, and applies ``statistic`` to all their values.
-    """
+
+def improvement_estimate(
+    scores_x: np.ndarray,
+    scores_y: np.ndarray,
+    *,
+    resamples: int = 2000,
+    confidence: float = 0.95,
+    seed: int = 0,
+) -> Estimate:
+    """:func:`probability_of_improvement` of X over Y with its confidence interval, X's and
+    Y's runs resampled independently (rliable's ``StratifiedIndependentBootstrap``)."""
+    x, y = _runs_by_tasks(scores_x, "scores_x"), _runs_by_tasks(scores_y, "scores_y")
+    probability_of_improvement(x, y)  # checks the tasks match
+    _check_bootstrap(resamples, confidence)
+    with _seeded_numpy(seed):
+        points, intervals = rly.get_interval_estimates(
+            {"pair": [x, y]}, lambda a, b: np.array([rly_metrics.probability_of_improvement(a, b)]),
+            reps=resamples, confidence_interval_size=confidence, method="percentile")
+    low, high = intervals["pair"].ravel()
+    return Estimate(float(points["pair"][0]), float(low), float(high))
+
+
+def performance_profiles(
+    scores: Mapping[str, np.ndarray],
+    thresholds: Sequence[float],
+    *,
+    resamples: int = 2000,
+    confidence: float = 0.95,
+    seed: int = 0,
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Per algorithm, the fraction of its runs (over all tasks) scoring above each threshold
+    τ, and the ``(2, len(thresholds))`` lower/upper bounds of its confidence band (rliable's
+    ``create_performance_profile``, score distributions)."""
+    if not scores:
+        raise ValueError("performance_profiles of no algorithms")
+    checked = {name: _runs_by_tasks(s, f"scores[{name!r}]") for name, s in scores.items()}
+    _check_bootstrap(resamples, confidence)
+    with _seeded_numpy(seed):
+        profiles, bands = rly.create_performance_profile(
+            checked, np.asarray(thresholds, dtype=float), reps=resamples,
+            confidence_interval_size=confidence)
+    return profiles, bands
+
+
+def _runs_by_tasks(scores: np.ndarray, name: str) -> np.ndarray:
     scores = np.asarray(scores, dtype=float)
-    if scores.ndim != 2 or scores.shape[0] == 0:
-        raise ValueError(f"scores must be a non-empty (seeds, evaluations) array, got shape "
-                         f"{scores.shape}")
-    if resamples < 1:
-        raise ValueError(f"resamples={resamples} is invalid; allowed: >= 1")
+    if scores.ndim == 1:
+        scores = scores[:, None]
+    if scores.ndim != 2 or 0 in scores.shape:
+        raise ValueError(f"{name} must be a non-empty (runs, tasks) array, got shape "
+                         f"{np.shape(scores)}")
+    return scores
+
+
+def _check_bootstrap(resamples: int, confidence: float) -> None:
+    if isinstance(resamples, bool) or not isinstance(resamples, int) or resamples < 1:
+        raise ValueError(f"resamples={resamples!r} is invalid; allowed: an int >= 1")
     if not 0.0 < confidence < 1.0:
         raise ValueError(f"confidence={confidence} is invalid; allowed: (0, 1)")
-    rows = np.random.default_rng(seed).integers(0, scores.shape[0], (resamples, scores.shape[0]))
-    estimates = np.array([statistic(scores[r]) for r in rows])
-    tail = 100.0 * (1.0 - confidence) / 2.0
-    low, high = np.percentile(estimates, [tail, 100.0 - tail])
-    return float(low), float(high)
+
+
+@contextlib.contextmanager
+def _seeded_numpy(seed: int) -> Iterator[None]:
+    """rliable 1.2's stratified bootstraps draw from numpy's global generator (their
+    ``random_state`` argument does not reach the draws): seed it for a reproducible
+    interval, and put the caller's state back afterwards."""
+    state = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield
+    finally:
+        np.random.set_state(state)
 
 
 def frames_to_threshold(frames: np.ndarray, values: np.ndarray, threshold: float) -> np.ndarray:

@@ -12,25 +12,28 @@ Columns, over the seeds of a row:
   returns of all seeds together, so a run that oscillates and seeds that disagree both widen it;
 - drops (stability): evaluations below the success threshold after a seed first reached it,
   summed over seeds, and how many seeds had any — a policy that learnt the task and lost it;
-- interquartile mean of the last-window return and success rate, each with its percentile
-  bootstrap confidence interval over seeds.
+- interquartile mean over seeds of the final return and success rate, each with its
+  percentile stratified-bootstrap confidence interval over seeds (rliable,
+  :func:`~aac_rl.experiments.stats.interval_estimate`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from aac_rl.experiments.results import Curves
 from aac_rl.experiments.stats import (
-    bootstrap_ci,
+    Estimate,
     drops_after_threshold,
     frames_to_settle,
     frames_to_threshold,
-    interquartile_mean,
+    improvement_estimate,
+    interval_estimate,
     last_window,
+    optimality_gap,
 )
 
 SUCCESS = "eval/success_rate"
@@ -98,9 +101,47 @@ def table_row(label: str, curves: Curves, options: TableOptions, *, efficiency: 
         settled,
         dropped,
         f"{returns.std():.2f}",
-        _iqm(returns, options),
-        _iqm(success, options),
+        _iqm(returns.mean(axis=1), options),
+        _iqm(success.mean(axis=1), options),
     ]
+
+
+def final_scores(curves: Curves, metric: str, options: TableOptions) -> np.ndarray:
+    """Each seed's mean over its last ``final_window`` evaluations of ``metric``: (seeds,)."""
+    return last_window(curves[metric], options.final_window).mean(axis=1)
+
+
+def aggregate_columns(options: TableOptions, baseline: str) -> list[str]:
+    level = f"{100 * options.confidence:g}%"
+    return ["run", "seeds x settings", "frames", f"IQM success [{level} CI]",
+            f"optimality gap [{level} CI]", f"P(better than {baseline}) [{level} CI]"]
+
+
+def aggregate_rows(curves: Mapping[str, Sequence[Curves]], options: TableOptions, baseline: str
+                   ) -> list[list[str]]:
+    """One row per algorithm over several settings (its ``Curves``, one per setting, in the
+    same order for every algorithm): the final success rates as a (seeds, settings) score
+    matrix, summarised by rliable with stratified-bootstrap intervals. An algorithm with more
+    seeds in one setting than another uses its first ``min`` seeds of each."""
+    matrices = {name: success_matrix(per_setting, options) for name, per_setting in curves.items()}
+    rows = []
+    for name, scores in matrices.items():
+        frames = min(c.frames[-1] for c in curves[name])
+        gap = interval_estimate(scores, optimality_gap, resamples=options.bootstrap_resamples,
+                                confidence=options.confidence, seed=options.seed)
+        improvement = "(baseline)" if name == baseline else format_estimate(improvement_estimate(
+            scores, matrices[baseline], resamples=options.bootstrap_resamples,
+            confidence=options.confidence, seed=options.seed))
+        rows.append([name, f"{scores.shape[0]} x {scores.shape[1]}", f"{frames:.0f}",
+                     _iqm(scores, options), format_estimate(gap), improvement])
+    return rows
+
+
+def success_matrix(per_setting: Sequence[Curves], options: TableOptions) -> np.ndarray:
+    """The (seeds, settings) matrix of final success rates, rliable's (runs, tasks) layout."""
+    finals = [final_scores(c, SUCCESS, options) for c in per_setting]
+    seeds = min(len(f) for f in finals)
+    return np.stack([f[:seeds] for f in finals], axis=1)
 
 
 def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
@@ -122,6 +163,11 @@ def _mean_std(values: np.ndarray, fmt: str) -> str:
 
 
 def _iqm(scores: np.ndarray, options: TableOptions) -> str:
-    low, high = bootstrap_ci(scores, interquartile_mean, resamples=options.bootstrap_resamples,
-                             confidence=options.confidence, seed=options.seed)
-    return f"{interquartile_mean(scores):.2f} [{low:.2f}, {high:.2f}]"
+    """IQM of final scores, one per seed (and setting), with its bootstrap CI."""
+    return format_estimate(interval_estimate(
+        scores, resamples=options.bootstrap_resamples, confidence=options.confidence,
+        seed=options.seed))
+
+
+def format_estimate(estimate: Estimate) -> str:
+    return f"{estimate.point:.2f} [{estimate.low:.2f}, {estimate.high:.2f}]"

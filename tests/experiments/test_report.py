@@ -17,7 +17,8 @@ def test_report_figures_and_table(synthetic_suite, tmp_path):
     names = sorted(p.name for p in paths)
     assert names == sorted([
         "curves_single_mean_return.png", "curves_single_success_rate.png",
-        "transfer_to_dual_mean_return.png", "transfer_to_dual_success_rate.png", "results.md",
+        "curves_single_profile.png", "transfer_to_dual_mean_return.png",
+        "transfer_to_dual_success_rate.png", "results.md",
     ])
     image = matplotlib.image.imread(out / "curves_single_success_rate.png")
     assert image.shape[1] > 2 * image.shape[0]  # two setting panels side by side
@@ -32,6 +33,18 @@ def test_report_figures_and_table(synthetic_suite, tmp_path):
     assert "| 0.70 ± 0.16 |" in aac
     # Only seed 2 (final 0.9) reaches 80% success, at 0.9 * i / 10 >= 0.8 -> i = 9.
     assert "| 900 ± 0 (1/3) |" in aac
+    # Aggregate over the two settings (rliable): aac_k2's finals are 0.5, 0.7, 0.9 in each;
+    # td3's runs stop where its seed 2 does, at 300 frames: 0.3 * (0.5, 0.7, 0.9).
+    aggregate = table.split("### single: aggregate over the 2 setting(s)")[1].split("##")[0]
+    agg_aac = next(line for line in aggregate.splitlines() if line.startswith("| aac_k2 |"))
+    # IQM of (0.5, 0.5, 0.7, 0.7, 0.9, 0.9): mean of the middle four; gap 1 - mean = 0.30;
+    # every aac_k2 run beats every td3 run.
+    assert agg_aac.startswith("| aac_k2 | 3 x 2 | 1000 | 0.70 [")
+    assert "| 0.30 [" in agg_aac and agg_aac.endswith("| 1.00 [1.00, 1.00] |")
+    agg_td3 = next(line for line in aggregate.splitlines() if line.startswith("| td3 |"))
+    assert agg_td3.startswith("| td3 | 3 x 2 | 300 | 0.21 [") and "(baseline)" in agg_td3
+    profile = matplotlib.image.imread(out / "curves_single_profile.png")
+    assert profile.std() > 0  # something was drawn
     # Transfers: td3 has all three modes, aac_k2 no test yet.
     transfer = table.split("## Transfers")[1]
     assert "| td3 tested | 3 | 0 |" in transfer and "n/a (test)" in transfer

@@ -4,11 +4,15 @@ import numpy as np
 import pytest
 
 from aac_rl.experiments.stats import (
-    bootstrap_ci,
     frames_to_settle,
     frames_to_threshold,
+    improvement_estimate,
     interquartile_mean,
+    interval_estimate,
     last_window,
+    optimality_gap,
+    performance_profiles,
+    probability_of_improvement,
 )
 
 
@@ -17,20 +21,83 @@ def test_interquartile_mean_trims_a_quarter_from_each_end():
     # Outliers in the outer quartiles do not move it; the mean would.
     assert interquartile_mean([[-1e6, 3, 4], [5, 6, 1e6]]) == pytest.approx(4.5)
     assert interquartile_mean([2.0, 4.0, 9.0]) == pytest.approx(5.0)  # n < 4: nothing trimmed
+    assert interquartile_mean([0.1, 0.9, 0.5, 0.7, 0.3]) == pytest.approx(0.5)  # 5 seeds: 3 kept
     with pytest.raises(ValueError, match="no values"):
         interquartile_mean([])
 
 
-def test_bootstrap_ci_resamples_seeds():
-    assert bootstrap_ci(np.full((4, 3), 0.7)) == pytest.approx((0.7, 0.7))
-    scores = np.array([[0.0, 0.1], [0.5, 0.5], [0.9, 1.0], [0.2, 0.3], [0.6, 0.8]])
-    low, high = bootstrap_ci(scores, np.mean, resamples=4000, seed=1)
-    assert low < scores.mean() < high
-    assert (low, high) == bootstrap_ci(scores, np.mean, resamples=4000, seed=1)  # reproducible
-    narrow = bootstrap_ci(np.tile(scores, (8, 1)), np.mean, resamples=4000, seed=1)
-    assert narrow[1] - narrow[0] < high - low  # more seeds, tighter interval
+def test_optimality_gap_is_the_mean_shortfall_from_the_target():
+    assert optimality_gap([[0.5], [1.0], [1.2]]) == pytest.approx((0.5 + 0 + 0) / 3)
+    assert optimality_gap(np.ones((5, 3))) == 0.0
+    assert optimality_gap([0.0, 0.0], target=0.5) == pytest.approx(0.5)
+
+
+def test_probability_of_improvement_of_dominating_and_dominated_runs():
+    low = np.array([[0.1, 0.2], [0.2, 0.1], [0.0, 0.3]])
+    high = low + 0.5
+    assert probability_of_improvement(high, low) == 1.0
+    assert probability_of_improvement(low, high) == 0.0
+    assert probability_of_improvement(low, low) == 0.5
+    # Mann-Whitney: of the 2 x 2 pairs, X wins 3 ((3 > 1), (3 > 2), (2 > 1)) and ties none.
+    assert probability_of_improvement([2.0, 3.0], [1.0, 2.5]) == pytest.approx(3 / 4)
+    with pytest.raises(ValueError, match="tasks"):
+        probability_of_improvement(np.zeros((3, 2)), np.zeros((3, 1)))
+
+
+def test_interval_estimate_resamples_seeds():
+    point, low, high = interval_estimate(np.full((4, 3), 0.7))
+    assert (point, low, high) == pytest.approx((0.7, 0.7, 0.7))
+    scores = np.array([0.0, 0.5, 0.9, 0.2, 0.6, 0.35, 0.8])
+    estimate = interval_estimate(scores, resamples=2000, seed=1)
+    assert estimate.point == pytest.approx(interquartile_mean(scores))
+    assert estimate.low < estimate.point < estimate.high
+    assert estimate == interval_estimate(scores, resamples=2000, seed=1)  # reproducible
+    assert estimate != interval_estimate(scores, resamples=2000, seed=2)
+    narrow = interval_estimate(np.tile(scores, 8), resamples=2000, seed=1)
+    assert narrow.high - narrow.low < estimate.high - estimate.low  # more seeds, tighter
+    # Any statistic, e.g. the mean: its interval lies within the range of the seeds' scores.
+    mean = interval_estimate(scores, np.mean, resamples=500)
+    assert scores.min() <= mean.low < scores.mean() < mean.high <= scores.max()
     with pytest.raises(ValueError, match="confidence=1.5"):
-        bootstrap_ci(scores, confidence=1.5)
+        interval_estimate(scores, confidence=1.5)
+    with pytest.raises(ValueError, match="resamples=0"):
+        interval_estimate(scores, resamples=0)
+    with pytest.raises(ValueError, match="scores must be a non-empty"):
+        interval_estimate(np.zeros((2, 2, 2)))
+
+
+def test_bootstrap_is_stratified_by_task_and_leaves_numpys_generator_alone():
+    """Runs are resampled within each task: two tasks whose runs all score 0 and 1 keep an
+    IQM of exactly 0.5 in every resample, which an unstratified resampling would not."""
+    scores = np.column_stack([np.zeros(6), np.ones(6)])
+    assert interval_estimate(scores, resamples=300) == pytest.approx((0.5, 0.5, 0.5))
+    np.random.seed(123)
+    expected = np.random.random()
+    np.random.seed(123)
+    interval_estimate(scores, resamples=10)
+    assert np.random.random() == expected
+
+
+def test_improvement_estimate_brackets_its_point():
+    rng = np.random.default_rng(0)
+    better, worse = rng.normal(1.0, 0.5, (5, 3)), rng.normal(0.0, 0.5, (5, 3))
+    estimate = improvement_estimate(better, worse, resamples=500)
+    assert estimate.point == pytest.approx(probability_of_improvement(better, worse))
+    assert estimate.low <= estimate.point <= estimate.high
+    assert estimate.low > 0.5  # X better than Y, beyond the noise at 5 seeds
+    dominated = improvement_estimate(worse - 10, better, resamples=200)
+    assert dominated == pytest.approx((0.0, 0.0, 0.0))
+
+
+def test_performance_profiles_count_runs_above_each_threshold():
+    scores = {"a": np.array([[0.2, 0.4], [0.6, 0.8]]), "b": np.ones((2, 2))}
+    profiles, bands = performance_profiles(scores, [0.0, 0.5, 0.9], resamples=200)
+    np.testing.assert_allclose(profiles["a"], [1.0, 0.5, 0.0])  # fraction of scores > tau
+    np.testing.assert_allclose(profiles["b"], [1.0, 1.0, 1.0])
+    assert bands["a"].shape == (2, 3)
+    assert np.all(bands["a"][0] <= profiles["a"]) and np.all(profiles["a"] <= bands["a"][1])
+    with pytest.raises(ValueError, match="no algorithms"):
+        performance_profiles({}, [0.5])
 
 
 def test_frames_to_threshold_per_seed():

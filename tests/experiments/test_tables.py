@@ -25,8 +25,11 @@ def test_row_statistics():
     assert row["settled at 80% (frames)"] == "400 ± 100 (2/2)"  # neither drops again
     assert row["drops below 80% (seeds)"] == "0 (0/2)"
     assert row["return spread (last evals)"] == f"{np.std([1.0, 3.0, -2.0, -1.0]):.2f}"
-    # IQM of (1, 3, -2, -1): mean of the middle two, (-1 + 1) / 2.
-    assert row["IQM return [95% CI]"].startswith("0.00 [")
+    # IQM over seeds of their final scores: with 2 seeds nothing is trimmed, so the mean of
+    # (2, -1.5); a bootstrap resample holds both seeds, one twice or the other twice, so the
+    # 95% interval spans the two seeds' scores.
+    assert row["IQM return [95% CI]"] == "0.25 [-1.50, 2.00]"
+    assert row["IQM success [95% CI]"] == "0.85 [0.70, 1.00]"
 
 
 def test_unreached_threshold_and_tests():
