@@ -154,8 +154,8 @@ class AdInfoHRLAgent:
 
     def _option_training_due(self) -> bool:
         """Training k is due at ``k * option_update_every`` frames, k = 1, 2, ...; with
-        ``learning_starts`` set, training 0 at ``learning_starts`` frames (the official code's
-        ``total > 1e3 and total >= option_ite * option_batch_size``)."""
+        ``learning_starts`` set, training 0 at ``learning_starts`` frames (the official code:
+        ``total_step_cnt > 1e3 and total_step_cnt >= option_ite * 5000``)."""
         config = self.config
         if config.learning_starts is None:
             return self.frames >= (self.option_updates + 1) * config.option_update_every

@@ -40,7 +40,7 @@ def test_smoke_suite_then_plot_then_nothing_to_redo(tmp_path, capsys):
     for row in ("| td3 | 2 |", "| aac_k2 | 2 |", "| td3 tested | 2 |", "| aac_k2 re-trained | 2 |",
                 "| aac_k2 from scratch | 2 |"):
         assert row in report
-    assert len(list((suite / "report").glob("*.png"))) == 4
+    assert len(list((suite / "report").glob("*.png"))) == 5  # + the performance profiles
 
     capsys.readouterr()
     assert main(["suite", "experiment=smoke", f"output_dir={suite}"]) == 0
