@@ -132,6 +132,17 @@ class ActorCriticConfig:
         for name in ("exploration_noise", "policy_noise", "noise_clip"):
             check_range(name, getattr(self, name), 0.0)
 
+    @property
+    def replay_sample_size(self) -> int:
+        """Rows of one replay sample handed to ``update`` (the trainer's interface shared with
+        :class:`~aac_rl.hrl.AdInfoHRLConfig`, which may draw a separate policy minibatch)."""
+        return self.batch_size
+
+    @property
+    def first_update_frame(self) -> int:
+        """Frames collected before learning starts: the end of the random phase."""
+        return self.init_random_frames
+
     @classmethod
     def aac_authors_code(cls, **overrides: Any) -> ActorCriticConfig:
         """AAC as the authors' code runs it: after each delayed policy update, a copy of the

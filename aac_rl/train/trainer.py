@@ -144,14 +144,17 @@ def train_population(
     spec_env.close()
     eval_seeds = [seed + EVAL_SEED_OFFSET for seed in seeds]
     eval_env = None  # built at the first evaluation (a resumed, finished run needs none)
+    # adInfoHRL may draw more rows per update (a separate option-policy minibatch) and learn
+    # before its random phase ends (first_update_frame); for DDPG/TD3/AAC both are the defaults.
     replay_buffer = make_population_replay_buffer(
-        run.buffer_size, algo.batch_size, num_members, device=run.device
+        run.buffer_size, algo.replay_sample_size, num_members, device=run.device
     )
-    random_frames, sources = algo.init_random_frames, [{} for _ in members]
+    random_frames, first_update = algo.init_random_frames, algo.first_update_frame
+    sources = [{} for _ in members]
     if run.init_from is not None:
         sources = _load_for_transfer(agent, [member.run.init_from for member in members])
-        random_frames = 0
-    learning_starts = max(random_frames, algo.batch_size)
+        random_frames = first_update = 0
+    learning_starts = max(first_update, algo.batch_size)
 
     progress = Progress(next_eval=run.eval_every, learning=[{} for _ in members])
     logger_states, last_evals = [None] * num_members, [{} for _ in members]
