@@ -4,7 +4,7 @@ One typed dataclass is the single source of truth for the Hydra ``algo`` group, 
 the builders and the tests. It validates itself on construction, so a bad value fails before
 any network is built or any frame collected.
 
-Defaults are the paper's code (DESIGN.md §3): batch 200, learning rates 1e-3, tau 0.005,
+Defaults are the authors' public code: batch 200, learning rates 1e-3, tau 0.005,
 exploration noise 0.1, target-policy noise 0.2 clipped at 0.2 (TD3's original clips at 0.5),
 1000 random frames; AAC uses TD3's hyperparameters. For AAC the defaults follow the paper's
 text (eq. 11: snapshots of the online critic, one per delayed policy update, each snapshot's
