@@ -46,6 +46,17 @@ def check_range(
         raise ValueError(f"{name}={value!r} is outside its allowed range {interval}{hint}")
 
 
+def check_vector(name: str, value: Any, length: int, low: float, high: float = math.inf, *,
+                 low_open: bool = False, high_open: bool = False, hint: str = "") -> tuple:
+    """A tuple of ``length`` numbers, each in the interval (named ``name[i]`` when not)."""
+    if not isinstance(value, tuple) or len(value) != length:
+        raise ValueError(f"{name}={value!r} is invalid; allowed: {length} numbers")
+    for i, v in enumerate(value):
+        check_range(f"{name}[{i}]", v, low, high, low_open=low_open, high_open=high_open,
+                    hint=hint)
+    return value
+
+
 def check_int(name: str, value: Any, minimum: int) -> None:
     if not is_int(value) or value < minimum:
         raise ValueError(f"{name}={value!r} is invalid; allowed: an int >= {minimum}")

@@ -16,12 +16,30 @@ from collections.abc import Mapping
 from types import MappingProxyType
 from typing import Any, Literal, NamedTuple
 
-from aac_rl.validation import check_range, from_mapping
+from aac_rl.validation import check_range, check_vector, from_mapping
 
-ActionMode = Literal["delta_pose", "residual_force", "residual_additive"]
-ACTION_MODES: tuple[str, ...] = ("delta_pose", "residual_force", "residual_additive")
+ActionMode = Literal["delta_pose", "residual_force", "residual_additive", "joint_pd",
+                     "impedance"]
+ACTION_MODES: tuple[str, ...] = ("delta_pose", "residual_force", "residual_additive", "joint_pd",
+                                 "impedance")
 RESIDUAL_MODES: tuple[str, ...] = ("residual_force", "residual_additive")
 """Action modes in which the env runs the PD force controller and the action is a residual."""
+Robot = Literal["cartesian", "irb4600"]
+ROBOT_ACTION_MODES: Mapping[str, tuple[str, ...]] = MappingProxyType({
+    "cartesian": ("delta_pose", "residual_force", "residual_additive"),
+    "irb4600": ("joint_pd", "impedance", "residual_force", "residual_additive"),
+})
+"""The robots and the action modes each supports. On the arm the residual modes run on top of
+the task-space impedance controller (``impedance`` is the arm's ``delta_pose``)."""
+ROBOTS: tuple[str, ...] = tuple(ROBOT_ACTION_MODES)
+
+IRB4600_JOINT_LIMITS_RAD: tuple[tuple[float, float], ...] = (
+    (-math.pi, math.pi), (-1.571, 2.618), (-math.pi, 1.309),
+    (-6.981, 6.981), (-2.182, 2.094), (-6.981, 6.981),
+)
+"""Joint ranges of the ABB IRB 4600-40/2.55 (ROS-Industrial ``abb_irb4600_support``)."""
+IRB4600_MAX_SPEED_RAD_S: tuple[float, ...] = (3.054, 3.054, 3.054, 4.363, 4.363, 6.283)
+"""Joint speed limits of the same arm."""
 
 Range = tuple[float, float]
 """A closed interval ``(low, high)`` sampled uniformly once per episode."""
@@ -117,6 +135,40 @@ class PegInHoleConfig:
     workspace_rot_deg: float = 10.0
     """The control target's rotation is clipped to +- this angle about each axis."""
 
+    # --- arm (robot="irb4600"; ignored by the Cartesian end effector) --------------------------
+    robot: Robot = "cartesian"
+    """``cartesian``: the compliant floating end effector (joint servos along x, y, z and three
+    rotations). ``irb4600``: the paper's ABB IRB 4600-40/2.55 arm with a wrist F/T sensor; its
+    action modes are ``joint_pd`` (paper eq. 8), ``impedance`` (eq. 9) and the residual modes
+    on top of the impedance controller (:data:`ROBOT_ACTION_MODES`)."""
+    arm_kp: tuple[float, ...] = (8000.0, 8000.0, 5000.0, 400.0, 400.0, 200.0)
+    """``joint_pd``: proportional gain per joint (Nm/rad), joints 1-6."""
+    arm_kd: tuple[float, ...] = (800.0, 800.0, 400.0, 20.0, 20.0, 10.0)
+    """``joint_pd``: derivative gain per joint (Nm s/rad), joints 1-6."""
+    arm_joint_step_deg: tuple[float, ...] = (0.05, 0.05, 0.05, 0.2, 0.2, 0.2)
+    """``joint_pd``: change of the desired joint angle per control step at action +-1."""
+    arm_joint_velocity_deg_s: tuple[float, ...] = (2.5, 2.5, 2.5, 10.0, 10.0, 10.0)
+    """``joint_pd``: desired joint velocity at action +-1 (at most the joint's speed limit)."""
+    arm_stiffness: tuple[float, ...] = (3000.0, 3000.0, 3000.0, 60.0, 60.0, 60.0)
+    """``impedance``: task-space stiffness K_d of the F/T frame, (N/m) x 3 then (Nm/rad) x 3."""
+    arm_damping: tuple[float, ...] | None = None
+    """``impedance``: task-space damping B_d, (N s/m) x 3 then (Nm s/rad) x 3; ``None``:
+    critically damped, ``2 sqrt(K_d Lambda)`` with the arm's task-space inertia Lambda at the
+    start pose (diagonal)."""
+    arm_stiffness_action: bool = False
+    """``impedance``: the action has 6 more entries that scale K_d per axis (variable
+    compliance): ``K = K_d * exp(a * log(arm_stiffness_scale_max))``."""
+    arm_stiffness_scale_max: float = 4.0
+    """``impedance`` with ``arm_stiffness_action``: the largest factor the stiffness can be
+    multiplied (or divided) by."""
+    arm_wrist_stiffness: tuple[float, ...] = (3000.0, 3000.0, 3000.0, 60.0, 60.0, 60.0)
+    """Springs of the compliant wrist between flange and pegs (the paper's Webots F/T sensor is
+    a chain of 3 linear and 3 rotational joints), (N/m) x 3 then (Nm/rad) x 3; critically
+    damped. At most what the timestep integrates stably (the wrist's 1 kg and 5e-3 kg m^2)."""
+    arm_nullspace_kp: float = 50.0
+    """``impedance``: joint stiffness (Nm/rad) pulling towards the start posture inside the
+    task's null space (which a 6-DOF arm only has near singularities)."""
+
     # --- safety -----------------------------------------------------------------------------
     force_limit_xy_n: float = 50.0
     """The episode fails when |Fx| or |Fy| (step average, noise free) reaches this."""
@@ -178,6 +230,13 @@ class PegInHoleConfig:
         if self.action_mode not in ACTION_MODES:
             raise ValueError(
                 f"action_mode={self.action_mode!r} is not one of the allowed values {ACTION_MODES}"
+            )
+        if self.robot not in ROBOTS:
+            raise ValueError(f"robot={self.robot!r} is not one of the allowed values {ROBOTS}")
+        if self.action_mode not in ROBOT_ACTION_MODES[self.robot]:
+            raise ValueError(
+                f"action_mode={self.action_mode!r} is not valid for robot={self.robot!r}; "
+                f"allowed: {ROBOT_ACTION_MODES[self.robot]}"
             )
         for name in ("n_sectors", "n_substeps", "episode_steps", "ft_filter_window"):
             if not isinstance(getattr(self, name), int):
@@ -285,6 +344,38 @@ class PegInHoleConfig:
         for name in ("force_gain_mm_per_n", "comply_xy_mm_per_n", "comply_rot_deg_per_nm"):
             check_range(name, getattr(self, name), 0.0, 100.0)
         check_range("center_gain", self.center_gain, 0.0, 1.0)
+        self._check_arm()
+
+    def _check_arm(self) -> None:
+        """The arm's fields (checked for both robots: a preset must stay valid when the robot
+        is switched)."""
+        check_vector("arm_kp", self.arm_kp, 6, 0.0, 1e6, low_open=True)
+        check_vector("arm_kd", self.arm_kd, 6, 0.0, 1e5, low_open=True)
+        # Diagonal K_d and B_d: positive definite exactly when every entry is > 0.
+        check_vector("arm_stiffness", self.arm_stiffness, 6, 0.0, 1e6, low_open=True,
+                     hint=" (K_d must be positive definite)")
+        check_vector("arm_joint_step_deg", self.arm_joint_step_deg, 6, 0.0, 5.0, low_open=True)
+        check_vector("arm_joint_velocity_deg_s", self.arm_joint_velocity_deg_s, 6, 0.0, 360.0,
+                     low_open=True)
+        for i, speed in enumerate(IRB4600_MAX_SPEED_RAD_S):
+            check_range(f"arm_joint_velocity_deg_s[{i}]", self.arm_joint_velocity_deg_s[i],
+                        0.0, round(math.degrees(speed), 1), low_open=True,
+                        hint=" (at most the joint's speed limit)")
+        if self.arm_damping is not None:
+            check_vector("arm_damping", self.arm_damping, 6, 0.0, 1e5, low_open=True,
+                         hint=" (B_d must be positive definite)")
+        if not isinstance(self.arm_stiffness_action, bool):
+            raise ValueError(f"arm_stiffness_action={self.arm_stiffness_action!r} must be a bool")
+        check_range("arm_stiffness_scale_max", self.arm_stiffness_scale_max, 1.0, 100.0)
+        check_range("arm_nullspace_kp", self.arm_nullspace_kp, 0.0, 1e5)
+        # Explicit spring on the 1 kg / 5e-3 kg m^2 wrist: keep omega * timestep <= 0.5.
+        stable = 0.25 / self.timestep_s**2
+        check_vector("arm_wrist_stiffness", self.arm_wrist_stiffness, 6, 0.0, math.inf,
+                     low_open=True)
+        for i, k in enumerate(self.arm_wrist_stiffness):
+            high = stable * (1.0 if i < 3 else 5e-3)
+            check_range(f"arm_wrist_stiffness[{i}]", k, 0.0, high, low_open=True,
+                        hint=f" (stable at timestep_s={self.timestep_s})")
 
     @property
     def control_timestep_s(self) -> float:

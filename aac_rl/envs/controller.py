@@ -21,7 +21,7 @@ from typing import NamedTuple, TypeVar
 
 import numpy as np
 
-from aac_rl.envs.config import PegInHoleConfig
+from aac_rl.envs.config import RESIDUAL_MODES, PegInHoleConfig
 
 ArrayT = TypeVar("ArrayT")
 
@@ -49,3 +49,30 @@ def force_control_delta(observation: ArrayT, comply: ArrayT, center: ArrayT,
                         offset: ArrayT) -> ArrayT:
     """Pose-target change (mm, deg) of the PD force controller for ``observation`` (..., 12)."""
     return observation[..., 6:12] * comply - observation[..., 0:6] * center + offset
+
+
+class PoseActionMap:
+    """The action modes that move a pose target, as one map ``(action, observation) -> delta``.
+
+    ``delta_pose`` (and ``impedance``, the arm's name for it): ``delta = action * scale``;
+    ``residual_force``: ``delta = pd(observation) * (1 + action)``; ``residual_additive``:
+    ``delta = pd(observation) + action * scale``; the residual deltas are clipped to the
+    scales. ``delta`` is in mm (x, y, z) and deg (rotations); ``action`` is finite, in [-1, 1].
+    """
+
+    def __init__(self, config: PegInHoleConfig) -> None:
+        self._mode = config.action_mode
+        self._residual = config.action_mode in RESIDUAL_MODES
+        self._gains = force_control_gains(config)
+        self._scale = np.array([config.action_pos_scale_mm] * 3
+                               + [config.action_rot_scale_deg] * 3)
+
+    def __call__(self, action: np.ndarray, observation: np.ndarray) -> np.ndarray:
+        if not self._residual:
+            return action * self._scale
+        pd = force_control_delta(observation.astype(np.float64), *self._gains)
+        if self._mode == "residual_force":
+            delta = pd * (1.0 + action)
+        else:  # residual_additive
+            delta = pd + action * self._scale
+        return np.clip(delta, -self._scale, self._scale, out=delta)

@@ -3,7 +3,9 @@
 ``gymnasium.make("aac_rl/PegInHole-v0", n_pegs=2, friction=1.0)`` takes the fields of
 :class:`~aac_rl.envs.PegInHoleConfig` as keyword arguments. The physics, reward and
 termination are the composer task's; this module only translates the ``dm_env`` time step
-into Gymnasium's ``(obs, reward, terminated, truncated, info)``.
+into Gymnasium's ``(obs, reward, terminated, truncated, info)``. With ``robot="irb4600",
+action_mode="joint_pd"`` the observation is the 12-D ``observation`` followed by ``joint_pos``
+and ``joint_vel`` (24,), and the action has 12 entries (the action spec of the robot).
 """
 
 from __future__ import annotations
@@ -37,8 +39,11 @@ class PegInHoleGymEnv(gymnasium.Env):
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": round(1 / self.config.control_timestep_s)}
         self._env: composer.Environment | None = make_composer_env(self.config)
-        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(12,), dtype=np.float32)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(6,), dtype=np.float32)
+        self._keys = tuple(self._env.observation_spec())  # "observation" first, then extras
+        size = sum(spec.shape[0] for spec in self._env.observation_spec().values())
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
+        action = self._env.action_spec()
+        self.action_space = spaces.Box(-1.0, 1.0, shape=action.shape, dtype=np.float32)
 
     def _info(self) -> dict[str, Any]:
         info = self._env.task.info
@@ -49,19 +54,25 @@ class PegInHoleGymEnv(gymnasium.Env):
             "dr_params": info["dr_params"].copy(),
         }
 
+    def _observation(self, timestep) -> np.ndarray:
+        observation = timestep.observation
+        if len(self._keys) == 1:
+            return observation["observation"].copy()
+        return np.concatenate([observation[key] for key in self._keys]).astype(np.float32)
+
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         if seed is not None:
             self._env.random_state.seed(seed)
         timestep = self._env.reset()
-        return timestep.observation["observation"].copy(), self._info()
+        return self._observation(timestep), self._info()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         timestep = self._env.step(action)
         terminated = timestep.last() and timestep.discount == 0.0
         truncated = timestep.last() and not terminated
-        return (timestep.observation["observation"].copy(), float(timestep.reward), terminated,
+        return (self._observation(timestep), float(timestep.reward), terminated,
                 truncated, self._info())
 
     def render(self) -> np.ndarray | None:

@@ -6,11 +6,8 @@ Two composer pieces:
   ``mocap_pos`` write, no recompile) holding, per hole, a ring of identical convex *sector*
   meshes (wall + chamfer + top face each) and a bottom plate; plus floor, light and cameras.
   A single hole mesh would not work: MuJoCo collides the convex hull, i.e. a plug.
-* :class:`PegEndEffector` — a flange on 3 slide + 3 hinge joints driven by integrated-velocity
-  position servos (stiff, critically damped, gravity compensated), and below it, rigidly, the
-  F/T sensor site and the pegs. The servo target is the *activation* of the ``intvelocity``
-  actuators, so a control step's change of target is ramped linearly over the substeps by
-  MuJoCo itself: a step change would show up as a force spike in the F/T signal.
+* :func:`add_peg_holder` — the F/T sensor site and the pegs, rigidly below a robot's flange
+  (the robots themselves are in :mod:`aac_rl.envs.robots`).
 
 World frame: z up, the nominal hole top (the centroid of the hole entrances) at the origin,
 so with the joints at zero the peg tips sit exactly on the hole entrances.
@@ -19,6 +16,7 @@ so with the joints at zero the peg tips sit exactly on the hole entrances.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from dm_control import composer, mjcf
@@ -31,9 +29,6 @@ MM = 1e-3
 # stiffer solref makes the peg bounce, MuJoCo's default is too soft for a 0.5 mm gap.
 CONTACT_SOLREF = (0.01, 1.0)
 CONTACT_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
-FLANGE_MASS_KG = 1.0
-FLANGE_INERTIA = (5e-3, 5e-3, 5e-3)  # keeps the rotational servo well below the Nyquist rate
-JOINT_NAMES = ("x", "y", "z", "rx", "ry", "rz")
 
 
 def peg_offsets_mm(config: PegInHoleConfig) -> np.ndarray:
@@ -86,9 +81,9 @@ class FixtureArena(composer.Arena):
         root.worldbody.add("light", pos=(0.0, -0.3, 0.6), dir=(0.0, 0.5, -1.0),
                            diffuse=(0.8, 0.8, 0.8))
         floor_z = -(config.hole_depth_mm + 10.0) * MM
-        root.worldbody.add("geom", name="floor", type="plane", size=(0.5, 0.5, 0.01),
-                           pos=(0, 0, floor_z), rgba=(0.35, 0.38, 0.42, 1),
-                           contype=0, conaffinity=0)
+        self.floor = root.worldbody.add("geom", name="floor", type="plane", size=(0.5, 0.5, 0.01),
+                                        pos=(0, 0, floor_z), rgba=(0.35, 0.38, 0.42, 1),
+                                        contype=0, conaffinity=0)
         root.worldbody.add("camera", name="front", pos=(0.0, -0.32, 0.12),
                            xyaxes=(1, 0, 0, 0, 0.35, 1), fovy=40)
         root.worldbody.add("camera", name="close", pos=(0.0, -0.12, 0.02),
@@ -112,64 +107,54 @@ class FixtureArena(composer.Arena):
                 pos=(hx, hy, -config.hole_depth_mm * MM - bottom_half), **contact))
 
 
-class PegEndEffector(composer.Entity):
-    """6-DOF compliant end effector, F/T sensor and the rigidly mounted pegs."""
+    def stand_on_floor(self, floor_z: float) -> None:
+        """Lower the (visual) floor to ``floor_z`` and put the fixture on a pedestal."""
+        top = float(self.floor.pos[2])
+        self.floor.pos = (0.0, 0.0, floor_z)
+        self.floor.size = (3.0, 3.0, 0.01)
+        self._mjcf_root.worldbody.add(
+            "geom", name="pedestal", type="box", size=(0.2, 0.2, (top - floor_z) / 2),
+            pos=(0.0, 0.0, (top + floor_z) / 2), rgba=(0.45, 0.47, 0.5, 1),
+            contype=0, conaffinity=0)
 
-    def _build(self, config: PegInHoleConfig) -> None:  # type: ignore[override]
-        self._mjcf_root = mjcf.RootElement(model="robot")
-        length = config.peg_length_mm * MM
-        flange = self._mjcf_root.worldbody.add("body", name="flange", pos=(0, 0, length),
-                                               gravcomp=1)
-        flange.add("inertial", pos=(0, 0, 0), mass=FLANGE_MASS_KG, diaginertia=FLANGE_INERTIA)
-        flange.add("geom", name="flange", type="cylinder", size=(0.03, 0.004),
-                   pos=(0, 0, 0.012), rgba=(0.25, 0.3, 0.4, 1), contype=0, conaffinity=0,
-                   mass=0)
-        axes = ((1, 0, 0), (0, 1, 0), (0, 0, 1))
-        self.joints = [flange.add("joint", name=n, type="slide", axis=a)
-                       for n, a in zip(JOINT_NAMES[:3], axes)]
-        self.joints += [flange.add("joint", name=n, type="hinge", axis=a)
-                        for n, a in zip(JOINT_NAMES[3:], axes)]
 
-        # The sensor body: no joint, so the force/torque sensors read the full load the pegs
-        # put on the flange (their gravity is compensated, so a free peg reads ~0).
-        carrier = flange.add("body", name="ft", gravcomp=1)
-        self.ft_site = carrier.add("site", name="ft", size=(0.004,), rgba=(1, 0.5, 0, 1))
-        radius = config.peg_diameter_mm / 2 * MM
-        self.pegs: list[mjcf.Element] = []
-        self.tips: list[mjcf.Element] = []
-        for i, (px, py) in enumerate(peg_offsets_mm(config) * MM):
-            self.pegs.append(carrier.add(
-                "geom", name=f"peg{i}", type="cylinder", size=(radius, length / 2),
-                pos=(px, py, -length / 2), mass=config.peg_mass_kg, contype=1, conaffinity=0,
-                condim=3, solref=CONTACT_SOLREF, solimp=CONTACT_SOLIMP,
-                friction=(config.friction, 0.005, 1e-4), rgba=(0.85, 0.55, 0.2, 1)))
-            self.tips.append(carrier.add("site", name=f"tip{i}", pos=(px, py, -length),
-                                         size=(0.002,)))
-        # The reference point of the observed position: the centroid of the peg tips.
-        self.tip_centroid = carrier.add("site", name="tip", pos=(0, 0, -length),
-                                        size=(0.002,))
+class PegHolder(NamedTuple):
+    """The F/T sensor and the pegs below it, rigidly mounted on a robot's flange."""
 
-        self.force_sensor = self._mjcf_root.sensor.add("force", name="force", site=self.ft_site)
-        self.torque_sensor = self._mjcf_root.sensor.add("torque", name="torque",
-                                                        site=self.ft_site)
+    body: mjcf.Element
+    """The sensor body: no joint, so the force/torque sensors read the full load the pegs put
+    on the flange (including their weight: a hanging peg reads Fz = -m g)."""
+    ft_site: mjcf.Element
+    force_sensor: mjcf.Element
+    torque_sensor: mjcf.Element
+    pegs: list[mjcf.Element]
+    tips: list[mjcf.Element]
+    tip_centroid: mjcf.Element
+    """The reference point of the observed position: the centroid of the peg tips."""
 
-        lim = self.target_limits(config)
-        gains = [config.stiffness_n_per_m] * 3 + [config.rot_stiffness_nm_per_rad] * 3
-        self.actuators = [
-            self._mjcf_root.actuator.add("intvelocity", name=j.name, joint=j, kp=kp,
-                                         dampratio=1.0, actrange=(lo, hi))
-            for j, kp, lo, hi in zip(self.joints, gains, lim[0], lim[1])
-        ]
 
-    @staticmethod
-    def target_limits(config: PegInHoleConfig) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper bounds of the servo targets in joint space (m, rad)."""
-        xy = config.workspace_xy_mm * MM
-        rot = math.radians(config.workspace_rot_deg)
-        low = np.array([-xy, -xy, -(config.hole_depth_mm + 5.0) * MM, -rot, -rot, -rot])
-        high = np.array([xy, xy, config.workspace_up_mm * MM, rot, rot, rot])
-        return low, high
+def add_peg_holder(root: mjcf.RootElement, flange: mjcf.Element, config: PegInHoleConfig,
+                   **body_attributes) -> PegHolder:
+    """Attach the F/T sensor body with ``config.n_pegs`` pegs to ``flange``.
 
-    @property
-    def mjcf_model(self) -> mjcf.RootElement:
-        return self._mjcf_root
+    The holder's frame is the sensor frame: origin at the F/T site, pegs along -z, so it is
+    aligned with the world (and the fixture) when the pegs point straight down.
+    """
+    length = config.peg_length_mm * MM
+    carrier = flange.add("body", name="ft", **body_attributes)
+    ft_site = carrier.add("site", name="ft", size=(0.004,), rgba=(1, 0.5, 0, 1))
+    radius = config.peg_diameter_mm / 2 * MM
+    pegs: list[mjcf.Element] = []
+    tips: list[mjcf.Element] = []
+    for i, (px, py) in enumerate(peg_offsets_mm(config) * MM):
+        pegs.append(carrier.add(
+            "geom", name=f"peg{i}", type="cylinder", size=(radius, length / 2),
+            pos=(px, py, -length / 2), mass=config.peg_mass_kg, contype=1, conaffinity=0,
+            condim=3, solref=CONTACT_SOLREF, solimp=CONTACT_SOLIMP,
+            friction=(config.friction, 0.005, 1e-4), rgba=(0.85, 0.55, 0.2, 1)))
+        tips.append(carrier.add("site", name=f"tip{i}", pos=(px, py, -length),
+                                size=(0.002,)))
+    tip_centroid = carrier.add("site", name="tip", pos=(0, 0, -length), size=(0.002,))
+    force_sensor = root.sensor.add("force", name="force", site=ft_site)
+    torque_sensor = root.sensor.add("torque", name="torque", site=ft_site)
+    return PegHolder(carrier, ft_site, force_sensor, torque_sensor, pegs, tips, tip_centroid)

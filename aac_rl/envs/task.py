@@ -1,10 +1,13 @@
 """The peg-in-hole composer ``Task`` (in the style of dm_control's ``manipulation/lift.py``).
 
-Per control step the task turns the action into a new servo target (``before_step``),
-accumulates the F/T sensor and the peak contact force over the substeps (``after_substep``),
-and then computes, once, everything the step returns (``after_step``): the 12-D observation,
-success, safety, reward and termination. The observables only hand out those cached arrays,
-which keeps the per-step Python lean.
+The task is robot-agnostic: it composes the fixture arena with a robot entity from
+:mod:`aac_rl.envs.robots` (chosen by ``config.robot``), which owns its action spec, its servo
+target and its controller. Per control step the task validates the action and hands it to the
+robot (``before_step``), steps the physics while accumulating the F/T sensor and the peak
+contact force over the substeps (``before_substep`` / ``after_substep``), and then computes,
+once, everything the step returns (``after_step``): the 12-D observation, success, safety,
+reward and termination. The observables only hand out those cached arrays, which keeps the
+per-step Python lean.
 
 Per-episode dynamics (friction, clearance, hole noise, F/T noise) are applied in
 ``initialize_episode`` by writing the compiled model (``geom_friction``, ``geom_size`` +
@@ -26,8 +29,8 @@ from dm_control.composer.observation import observable
 from dm_env import specs
 
 from aac_rl.envs.config import PegInHoleConfig
-from aac_rl.envs.controller import force_control_delta, force_control_gains
-from aac_rl.envs.model import MM, FixtureArena, PegEndEffector
+from aac_rl.envs.model import MM, FixtureArena
+from aac_rl.envs.robots import make_robot
 
 DR_PARAM_NAMES: tuple[str, ...] = (
     "friction", "clearance_mm", "hole_offset_x_mm", "hole_offset_y_mm", "ft_noise_n",
@@ -39,35 +42,35 @@ OBSERVATION_NAMES: tuple[str, ...] = (
     "fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm",
 )
 """Order of the entries of ``observation``: peg-tip centroid relative to the *nominal* hole
-top (the hole offset is not observed), the servo's hinge angles, and the F/T reading (the
-load the contacts put on the pegs, in the sensor frame: Fz > 0 when pushing down)."""
+top (the hole offset is not observed), the holder's orientation (the Cartesian end
+effector's hinge angles; for the arm the same x-y-z angles of its holder frame), and the F/T
+reading (the load the contacts put on the pegs, in the sensor frame: Fz > 0 when pushing
+down)."""
 
 DYNAMICS_KEYS: tuple[str, ...] = ("friction", "clearance_mm", "hole_noise_mm", "ft_noise_n")
 
 
 class PegInHoleTask(composer.Task):
-    """Insert 1-3 pegs into a chamfered fixture with an F/T-sensing compliant end effector."""
+    """Insert 1-3 pegs into a chamfered fixture with an F/T-sensing robot."""
 
     def __init__(self, config: PegInHoleConfig) -> None:
         self.config = config
         self._arena = FixtureArena(config)
-        self._robot = PegEndEffector(config)
+        self._robot = make_robot(config)
         self._arena.attach(self._robot)
+        if self._robot.floor_height_m is not None:
+            self._arena.stand_on_floor(self._robot.floor_height_m)
         self.set_timesteps(control_timestep=config.control_timestep_s,
                            physics_timestep=config.timestep_s)
         self.dynamics_overrides: dict[str, float] = {}
         """Per-episode values of :data:`DYNAMICS_KEYS` for the next reset (the rest come from
         the config); written by :class:`~aac_rl.envs.randomization.DomainRandomization`."""
 
-        self._gains = force_control_gains(config)
-        self._scale = np.array([config.action_pos_scale_mm] * 3
-                               + [config.action_rot_scale_deg] * 3)
-        self._to_si = np.array([MM] * 3 + [math.pi / 180.0] * 3)
-        self._target_low, self._target_high = PegEndEffector.target_limits(config)
         self._ft_bias = np.array(config.ft_force_bias_n + config.ft_torque_bias_nm)
+        self._action_shape = self._robot.action_spec().shape
 
         # Per-episode / per-step state, written in place.
-        self._target = np.zeros(6)
+        self._start = np.zeros(3)
         self._ft_samples = np.zeros((config.n_substeps, 6))
         """The raw F/T reading of every physics step of the current control step."""
         self._ft_window = np.zeros((config.ft_filter_window, 6))
@@ -89,6 +92,11 @@ class PegInHoleTask(composer.Task):
         obs = observable.Generic(lambda physics: self._observation)
         obs.enabled = True
         self._task_observables = collections.OrderedDict(observation=obs)
+        self._extra_observations = self._robot.extra_observations()
+        for name, array in self._extra_observations.items():
+            extra = observable.Generic(lambda physics, array=array: array)
+            extra.enabled = True
+            self._task_observables[name] = extra
         self.info: collections.OrderedDict[str, np.ndarray] = collections.OrderedDict(
             success=self._success, unstable=self._unstable, max_force=self._max_force,
             dr_params=self._dr_params)
@@ -114,9 +122,13 @@ class PegInHoleTask(composer.Task):
     def task_observables(self) -> collections.OrderedDict:
         return self._task_observables
 
+    @property
+    def robot(self):
+        """The robot entity (:class:`~aac_rl.envs.robots.base.Robot`)."""
+        return self._robot
+
     def action_spec(self, physics: Any) -> specs.BoundedArray:
-        return specs.BoundedArray(shape=(6,), dtype=np.float32, minimum=-1.0, maximum=1.0,
-                                  name="action")
+        return self._robot.action_spec()
 
     def get_reward_spec(self) -> specs.Array:
         return specs.Array(shape=(), dtype=np.float32, name="reward")
@@ -128,22 +140,19 @@ class PegInHoleTask(composer.Task):
         self._data = physics.data.ptr
         d = self._data
         # Views (not copies) need contiguous addresses; the robot is the model's only
-        # articulated entity, so its joints and actuators come first.
-        if not (np.array_equal(bind(self._robot.joints).qposadr, np.arange(6))
-                and np.array_equal(bind(self._robot.actuators).actadr, np.arange(6))):
-            raise RuntimeError("the end effector's joints and servos must be the model's first six")
-        self._qpos, self._qvel = d.qpos[:6], d.qvel[:6]
-        self._act = d.act[:6]
-        self._ctrl = d.ctrl[:6]
-        force_adr = int(bind(self._robot.force_sensor).adr)
-        torque_adr = int(bind(self._robot.torque_sensor).adr)
+        # articulated entity, so its joints come first.
+        self._robot.bind_physics(physics)
+        self._qpos = self._robot.qpos
+        holder = self._robot.holder
+        force_adr = int(bind(holder.force_sensor).adr)
+        torque_adr = int(bind(holder.torque_sensor).adr)
         if torque_adr != force_adr + 3:
             raise RuntimeError("the force and torque sensors must be adjacent")
         self._ft_raw = d.sensordata[force_adr:force_adr + 6]
         self._warning_counts = d.warning.number  # a live view, like dm_control's own check
-        self._tip_centroid = d.site_xpos[int(bind(self._robot.tip_centroid).element_id)]
-        self._tip_ids = np.asarray(bind(self._robot.tips).element_id)
-        self._peg_ids = np.asarray(bind(self._robot.pegs).element_id)
+        self._tip_centroid = d.site_xpos[int(bind(holder.tip_centroid).element_id)]
+        self._tip_ids = np.asarray(bind(holder.tips).element_id)
+        self._peg_ids = np.asarray(bind(holder.pegs).element_id)
         self._friction_ids = np.concatenate(
             [self._peg_ids, np.asarray(bind(self._arena.contact_geoms).element_id)])
         fixture_id = physics.model.name2id(self._arena.fixture.full_identifier, "body")
@@ -175,11 +184,8 @@ class PegInHoleTask(composer.Task):
         d.mocap_pos[self._mocap_id, 2] = 0.0
 
         rot = np.radians(random_state.uniform(-c.init_rot_noise_deg, c.init_rot_noise_deg, 3))
-        self._target[:] = (0.0, 0.0, c.start_height_mm * MM, *rot)
-        self._qpos[:] = self._target
-        self._qvel[:] = 0.0
-        self._act[:] = self._target
-        self._ctrl[:] = 0.0
+        self._start[2] = c.start_height_mm * MM
+        self._robot.reset_pose(physics, self._start, rot)
         mujoco.mj_forward(m, d)
 
         std = dyn["ft_noise_n"]
@@ -201,24 +207,11 @@ class PegInHoleTask(composer.Task):
     def before_step(self, physics: Any, action: np.ndarray,
                     random_state: np.random.RandomState) -> None:
         action = np.asarray(action, dtype=np.float64)
-        if action.shape != (6,) or not math.isfinite(action.sum()):
-            raise ValueError(f"action must be 6 finite numbers in [-1, 1], got {action!r}")
+        if action.shape != self._action_shape or not math.isfinite(action.sum()):
+            raise ValueError(f"action must be {self._action_shape[0]} finite numbers in "
+                             f"[-1, 1], got {action!r}")
         action = np.clip(action, -1.0, 1.0)
-        if self.config.action_mode == "delta_pose":
-            delta = action * self._scale
-        else:
-            pd = force_control_delta(self._observation.astype(np.float64), *self._gains)
-            if self.config.action_mode == "residual_force":
-                delta = pd * (1.0 + action)
-            else:  # residual_additive
-                delta = pd + action * self._scale
-            np.clip(delta, -self._scale, self._scale, out=delta)
-        self._target += delta * self._to_si
-        np.clip(self._target, self._target_low, self._target_high, out=self._target)
-        # The intvelocity servos integrate ctrl into their target: this ramps the target
-        # linearly over the substeps and lands on it exactly at the end of the step.
-        np.subtract(self._target, self._act, out=self._ctrl)
-        self._ctrl *= 1.0 / self.config.control_timestep_s
+        self._robot.apply_action(action, self._observation)
 
     def before_substep(self, physics: Any, action: np.ndarray,
                        random_state: np.random.RandomState) -> None:
@@ -230,12 +223,25 @@ class PegInHoleTask(composer.Task):
         adds its F/T reading (taken by ``mj_step`` before integrating) to the step average.
         """
         m, d, ft, samples = self._model, self._data, self._ft_raw, self._ft_samples
-        for k in range(self.config.n_substeps - 1):
-            mujoco.mj_step(m, d)
+        n = self.config.n_substeps
+        if not self._robot.substep_control:
+            for k in range(n - 1):
+                mujoco.mj_step(m, d)
+                samples[k] = ft
+            # Composer's (legacy) physics.step() starts with mj_step2: bring the kinematics
+            # up to date with the state the loop above integrated to.
+            mujoco.mj_step1(m, d)
+            return
+        # A controller in Python: each physics step split at the point where positions and
+        # velocities are propagated (mj_step1) and the forces are not yet integrated.
+        control = self._robot.control_substep
+        for k in range(n - 1):
+            mujoco.mj_step1(m, d)
+            control(k)
+            mujoco.mj_step2(m, d)
             samples[k] = ft
-        # Composer's (legacy) physics.step() starts with mj_step2: bring the kinematics
-        # up to date with the state the loop above integrated to.
         mujoco.mj_step1(m, d)
+        control(n - 1)
 
     def after_substep(self, physics: Any, random_state: np.random.RandomState) -> None:
         self._ft_samples[-1] = self._ft_raw
@@ -261,6 +267,8 @@ class PegInHoleTask(composer.Task):
         self._update_observation(ft)
         if unstable:  # never hand a learner NaN: MuJoCo has reset the state, zero the rest
             np.nan_to_num(self._observation, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
+            for array in self._extra_observations.values():
+                np.nan_to_num(array, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
             peak = 0.0
         self._max_force[0] = peak
 
@@ -295,8 +303,9 @@ class PegInHoleTask(composer.Task):
     def _update_observation(self, ft: np.ndarray) -> None:
         obs = self._observation
         obs[0:3] = self._tip_centroid / MM
-        np.degrees(self._qpos[3:6], out=obs[3:6], casting="same_kind")
+        self._robot.orientation(obs[3:6])
         obs[6:12] = ft
+        self._robot.update_observations()
 
     # ------------------------------------------------------------------------------ outcome
     def get_reward(self, physics: Any) -> float:
