@@ -347,8 +347,8 @@ class PegInHoleConfig:
         self._check_arm()
 
     def _check_arm(self) -> None:
-        """The arm's fields (checked for both robots: a preset must stay valid when the robot
-        is switched)."""
+        """The arm's fields: their types and ranges for both robots (a preset stays valid when
+        the robot is switched); the timestep-dependent bounds only for the arm."""
         check_vector("arm_kp", self.arm_kp, 6, 0.0, 1e6, low_open=True)
         check_vector("arm_kd", self.arm_kd, 6, 0.0, 1e5, low_open=True)
         # Diagonal K_d and B_d: positive definite exactly when every entry is > 0.
@@ -368,10 +368,12 @@ class PegInHoleConfig:
             raise ValueError(f"arm_stiffness_action={self.arm_stiffness_action!r} must be a bool")
         check_range("arm_stiffness_scale_max", self.arm_stiffness_scale_max, 1.0, 100.0)
         check_range("arm_nullspace_kp", self.arm_nullspace_kp, 0.0, 1e5)
-        # Explicit spring on the 1 kg / 5e-3 kg m^2 wrist: keep omega * timestep <= 0.5.
-        stable = 0.25 / self.timestep_s**2
         check_vector("arm_wrist_stiffness", self.arm_wrist_stiffness, 6, 0.0, math.inf,
                      low_open=True)
+        if self.robot != "irb4600":
+            return
+        # Explicit spring on the 1 kg / 5e-3 kg m^2 wrist: keep omega * timestep <= 0.5.
+        stable = 0.25 / self.timestep_s**2
         for i, k in enumerate(self.arm_wrist_stiffness):
             high = stable * (1.0 if i < 3 else 5e-3)
             check_range(f"arm_wrist_stiffness[{i}]", k, 0.0, high, low_open=True,

@@ -29,3 +29,31 @@ def test_scripted_policy_is_batched_and_bounded():
     free = torch.zeros(12)
     a = policy(TensorDict({"observation": free}, []))["action"]
     assert a[2] < -0.5 and a[[0, 1, 3, 4, 5]].abs().max() < 1e-6
+
+
+@pytest.mark.parametrize(("n_pegs", "setting", "action_mode"), [
+    (1, "f05_c05", "impedance"), (3, "f10_c1", "impedance"), (2, "f05_c1", "residual_force")])
+def test_scripted_insertion_on_the_arm(n_pegs, setting, action_mode):
+    """Force-guided insertion through the arm's impedance controller (the zero residual in the
+    residual modes); the 40-episode measurement is benchmarks/scripted_success.py."""
+    config = PegInHoleConfig.from_setting(setting, n_pegs=n_pegs, robot="irb4600",
+                                          action_mode=action_mode)
+    env = make_env(config, seed=n_pegs)
+    policy = ScriptedInsertion(config)
+    for _ in range(2):
+        td = env.rollout(config.episode_steps, policy=policy)
+        assert td["next", "success"][-1], (n_pegs, setting, td["next", "observation"][-1])
+        assert td["next", "max_force"].max() < config.force_limit_xy_n
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("setting", sorted(PAPER_SETTINGS))
+@pytest.mark.parametrize("n_pegs", [1, 2, 3])
+def test_scripted_insertion_on_the_arm_nine_settings(n_pegs, setting):
+    config = PegInHoleConfig.from_setting(setting, n_pegs=n_pegs, robot="irb4600",
+                                          action_mode="impedance")
+    env = make_env(config, seed=0)
+    policy = ScriptedInsertion(config)
+    successes = [bool(env.rollout(config.episode_steps, policy=policy)["next", "success"][-1])
+                 for _ in range(20)]
+    assert sum(successes) >= 19, successes

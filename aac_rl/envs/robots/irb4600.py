@@ -141,7 +141,7 @@ class IRB4600(Robot):
         base = root.worldbody.add("body", name="base", pos=base_pos)
         base.add("geom", name="base", type="cylinder", size=(0.25, 0.15), pos=(0, 0, 0.15),
                  rgba=(0.2, 0.2, 0.22, 1), contype=0, conaffinity=0)
-        root.worldbody.add("camera", name="cell", pos=base_pos + (0.9, -3.2, 1.3),
+        root.worldbody.add("camera", name="cell", pos=base_pos + (0.85, -4.3, 1.5),
                            xyaxes=(1, 0, 0, 0, 0.35, 1), fovy=45)
         link_colour = (0.93, 0.47, 0.10, 1)  # ABB-ish orange
         parent = base
