@@ -64,6 +64,9 @@ class TaskSpaceImpedance:
         self._start = np.zeros(6)
         self._goal = np.zeros(6)
         self._equilibrium = np.zeros(6)
+        self._increment = np.zeros(6)
+        self._arm_jac = np.zeros((6, 6))
+        self._projector = np.zeros((6, 6))
         self._velocity = np.zeros(6)
         self._inv_control_dt = 1.0 / config.control_timestep_s
         self._ctrl = data.ctrl[:6]
@@ -89,6 +92,8 @@ class TaskSpaceImpedance:
         """Equilibrium on ``site_pose`` (position m, x-y-z angles rad); nominal stiffness."""
         self._start[:] = site_pose
         self._goal[:] = site_pose
+        self._equilibrium[:] = site_pose
+        self._increment[:] = 0.0
         self._velocity[:] = 0.0
         self.stiffness[:] = self.stiffness0
         self.damping[:] = self.damping0
@@ -99,22 +104,37 @@ class TaskSpaceImpedance:
         B_d by its square root, keeping the damping ratio)."""
         self._start[:] = self._goal
         self._goal[:] = site_pose
-        np.subtract(self._goal, self._start, out=self._velocity)
-        self._velocity *= self._inv_control_dt
+        self._equilibrium[:] = self._start
+        np.subtract(self._goal, self._start, out=self._increment)
+        np.multiply(self._increment, self._inv_control_dt, out=self._velocity)
+        self._increment *= 1.0 / self._n_substeps
         if stiffness_action is not None:
             scale = np.exp(stiffness_action * self._log_scale)
             np.multiply(self.stiffness0, scale, out=self.stiffness)
             np.multiply(self.damping0, np.sqrt(scale), out=self.damping)
 
+    def _refresh_jacobian(self) -> None:
+        """J and the null-space projector N, once per control step (the arm moves a fraction
+        of a millimetre per physics step, and this is most of the law's cost)."""
+        m, d, jac = self._m, self._d, self._jac
+        mujoco.mj_jacSite(m, d, jac[:3], jac[3:], self._site)
+        self._arm_jac[:] = jac[:, :6]  # the site moves with the arm's joints only
+        if self._nullspace_kp > 0.0:
+            mujoco.mj_solveM(m, d, self._jac_minv, jac)  # rows: J M^-1
+            # Regularised: at a singular posture (e.g. after MuJoCo reset a diverged state to
+            # q = 0, where the wrist is singular) the projector must stay finite.
+            inverse_inertia = self._jac_minv @ jac.T
+            inverse_inertia.flat[::7] += 1e-6 * (inverse_inertia.trace() + 1e-12)
+            jbar_t = np.linalg.solve(inverse_inertia, self._jac_minv[:, :6])  # Lambda J M^-1
+            np.subtract(np.eye(6), self._arm_jac.T @ jbar_t, out=self._projector)
+
     def control(self, substep: int) -> None:
         """The torques for physics step ``substep`` of the control step (fresh kinematics)."""
-        m, d, jac, site = self._m, self._d, self._jac, self._site
+        d, site = self._d, self._site
+        if substep == 0:
+            self._refresh_jacobian()
         x_e = self._equilibrium
-        fraction = (substep + 1) / self._n_substeps
-        np.subtract(self._goal, self._start, out=x_e)
-        x_e *= fraction
-        x_e += self._start
-        mujoco.mj_jacSite(m, d, jac[:3], jac[3:], site)
+        x_e += self._increment
         error = self._error
         np.subtract(x_e[:3], d.site_xpos[site], out=error[:3])
         mujoco.mju_euler2Quat(self._quat, x_e[3:], "xyz")
@@ -123,18 +143,12 @@ class TaskSpaceImpedance:
         mujoco.mju_mulQuat(self._quat_error, self._quat, self._quat_site)
         mujoco.mju_quat2Vel(error[3:], self._quat_error, 1.0)  # world-frame rotation vector
         qvel = d.qvel[:6]
-        arm_jac = jac[:, :6]  # the site moves with the arm's joints only
-        force = self.stiffness * error + self.damping * (self._velocity - arm_jac @ qvel)
-        tau = arm_jac.T @ force
+        jac = self._arm_jac
+        force = self.stiffness * error + self.damping * (self._velocity - jac @ qvel)
+        tau = jac.T @ force
         tau += d.qfrc_bias[:6]
         tau -= d.qfrc_gravcomp[:6]
         if self._nullspace_kp > 0.0:
-            mujoco.mj_solveM(m, d, self._jac_minv, jac)  # rows: J M^-1
-            # Regularised: at a singular posture (e.g. after MuJoCo reset a diverged state to
-            # q = 0, where the wrist is singular) the projector must stay finite.
-            inverse_inertia = self._jac_minv @ jac.T
-            inverse_inertia.flat[::7] += 1e-6 * (inverse_inertia.trace() + 1e-12)
-            jbar_t = np.linalg.solve(inverse_inertia, self._jac_minv[:, :6])
             posture = self._nullspace_kp * (self._rest_q - d.qpos[:6]) - self._nullspace_kd * qvel
-            tau += posture - arm_jac.T @ (jbar_t @ posture)
+            tau += self._projector @ posture
         self._ctrl[:] = tau
