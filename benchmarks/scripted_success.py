@@ -10,6 +10,10 @@ presets' action mode and reward (configs/env/*.yaml) the baseline is the zero re
 what a learnt residual policy is measured against in docs/RESULTS.md:
 
     python benchmarks/scripted_success.py --set action_mode=residual_force --set step_reward=-0.01
+
+On the IRB 4600 arm, through its task-space impedance controller (docs/envs.md):
+
+    python benchmarks/scripted_success.py --set robot=irb4600 --set action_mode=impedance
 """
 
 from __future__ import annotations

@@ -7,6 +7,9 @@
 >>> bool(rollout["next", "success"][-1])
 True
 
+``PegInHoleConfig(robot="irb4600", action_mode="joint_pd" | "impedance" | ...)`` puts the
+paper's ABB IRB 4600 arm in place of the Cartesian end effector (:mod:`aac_rl.envs.robots`).
+
 Importing this package also registers the Gymnasium env ``aac_rl/PegInHole-v0`` (config
 fields as keyword arguments). See ``docs/envs.md``.
 """
@@ -14,6 +17,7 @@ fields as keyword arguments). See ``docs/envs.md``.
 from aac_rl.envs.composer_env import ComposerWrapper
 from aac_rl.envs.config import (
     PAPER_SETTINGS,
+    ROBOT_ACTION_MODES,
     PaperSetting,
     PegInHoleConfig,
     RandomizationConfig,
@@ -34,6 +38,7 @@ __all__ = [
     "OBSERVATION_NAMES",
     "PAPER_SETTINGS",
     "PaperSetting",
+    "ROBOT_ACTION_MODES",
     "PegInHoleConfig",
     "PegInHoleTask",
     "RandomizationConfig",
