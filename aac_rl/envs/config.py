@@ -227,12 +227,12 @@ class PegInHoleConfig:
         inf = math.inf
         if not isinstance(self.n_pegs, int) or self.n_pegs not in (1, 2, 3):
             raise ValueError(f"n_pegs={self.n_pegs!r} is outside its allowed range {{1, 2, 3}}")
+        if self.robot not in ROBOTS:
+            raise ValueError(f"robot={self.robot!r} is not one of the allowed values {ROBOTS}")
         if self.action_mode not in ACTION_MODES:
             raise ValueError(
                 f"action_mode={self.action_mode!r} is not one of the allowed values {ACTION_MODES}"
             )
-        if self.robot not in ROBOTS:
-            raise ValueError(f"robot={self.robot!r} is not one of the allowed values {ROBOTS}")
         if self.action_mode not in ROBOT_ACTION_MODES[self.robot]:
             raise ValueError(
                 f"action_mode={self.action_mode!r} is not valid for robot={self.robot!r}; "

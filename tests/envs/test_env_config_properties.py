@@ -68,13 +68,15 @@ def configs(draw):
     return {"robot": robot, "action_mode": action_mode, field: value}, field
 
 
-def _expected_field(kwargs, field):
+def _fields_that_may_be_named(kwargs, field):
+    """The drawn field, and robot / action_mode where those are invalid too."""
     robot, mode = kwargs["robot"], kwargs["action_mode"]
+    names = {field}
     if robot not in ROBOT_ACTION_MODES:
-        return "robot"
-    if mode not in ROBOT_ACTION_MODES[robot]:
-        return "action_mode"
-    return field
+        names.add("robot")
+    elif mode not in ROBOT_ACTION_MODES[robot]:
+        names.add("action_mode")
+    return names
 
 
 _built = {"count": 0}
@@ -90,11 +92,11 @@ def test_every_config_is_built_or_refused_naming_its_field(draw, build_ticket):
         # The first field in error order names itself; dependent bounds name the field that
         # leaves the range its partner allows (e.g. start_height_mm above workspace_up_mm).
         message = str(error)
-        named = _expected_field(kwargs, field)
         partners = {"timestep_s": ("clearance_mm", "arm_wrist_stiffness"),
                     "clearance_mm": ("timestep_s",),
                     "workspace_rot_deg": ("init_rot_noise_deg",)}
-        assert named in message or any(p in message for p in partners.get(field, ())), message
+        names = _fields_that_may_be_named(kwargs, field) | set(partners.get(field, ()))
+        assert any(f"{name}=" in message or f"{name}[" in message for name in names), message
         return
     # Valid: it must build and step (for a few draws; building costs ~0.2 s).
     if build_ticket == 0 and _built["count"] < 8:
