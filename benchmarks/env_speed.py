@@ -57,7 +57,7 @@ class Episode(NamedTuple):
 
 
 def _impedance(env) -> TaskSpaceImpedance | None:
-    return getattr(env.task.robot, "_impedance", None)
+    return getattr(env.task.robot, "impedance", None)
 
 
 def record(config: PegInHoleConfig, episodes: int, seed: int) -> list[Episode]:
@@ -77,11 +77,11 @@ def record(config: PegInHoleConfig, episodes: int, seed: int) -> list[Episode]:
     for _ in range(episodes):
         td = env.reset()
         qpos, act, mocap = data.qpos.copy(), data.act.copy(), data.mocap_pos.copy()
-        start = impedance._goal.copy() if impedance is not None else np.zeros(0)
+        start = impedance.goal.copy() if impedance is not None else np.zeros(0)
         inputs = []
 
         def keep(env, td, impedance=impedance):
-            inputs.append(impedance._goal.copy() if impedance is not None
+            inputs.append(impedance.goal.copy() if impedance is not None
                           else data.ctrl.copy())
 
         rollout = env.rollout(config.episode_steps, policy=policy, tensordict=td,

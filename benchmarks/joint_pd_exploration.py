@@ -18,6 +18,16 @@ import torch
 from aac_rl.envs import PegInHoleConfig, make_env
 
 
+def _gaussian(shape: torch.Size, sigma: float, generator: torch.Generator):
+    """The zero-initialised actor plus TD3-style exploration noise, clipped to [-1, 1]."""
+
+    def policy(td):
+        noise = torch.randn(shape, generator=generator) * sigma
+        return td.set("action", noise.clamp(-1.0, 1.0))
+
+    return policy
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=20)
@@ -32,10 +42,7 @@ def main() -> None:
         generator = torch.Generator().manual_seed(args.seed)
         weight = n_pegs * config.peg_mass_kg * 9.81
         for sigma in args.noise:
-            def policy(td, sigma=sigma):
-                noise = torch.randn(env.action_spec.shape, generator=generator) * sigma
-                return td.set("action", noise.clamp(-1.0, 1.0))
-
+            policy = _gaussian(env.action_spec.shape, sigma, generator)
             success = touched = 0
             lowest = []
             for _ in range(args.episodes):

@@ -113,7 +113,7 @@ def test_joint_pd_action_moves_the_target_within_the_joint_limits():
     action[5] = 1.0  # joint 6 towards its limit, 5 deg per step
     for _ in range(150):
         td = env.step(td.set("action", action))["next"]
-    q_d = env.base_env.task.robot._q_target
+    q_d = env.base_env.task.robot.joint_target
     assert q_d[5] <= 6.981 and q_d[5] > 6.9
     assert td["joint_pos"][5] <= 6.981 + 1e-3
     np.testing.assert_allclose(td["joint_pos"][:5], env.reset()["joint_pos"][:5], atol=0.05)
@@ -187,6 +187,6 @@ def test_stiffness_action_scales_k_within_bounds():
     action = np.zeros(12)
     action[6:] = (1.0, -1.0, 0.5, 0.0, 2.0, -3.0)  # clipped to [-1, 1]
     env.step(action)
-    impedance = env.task.robot._impedance
+    impedance = env.task.robot.impedance
     np.testing.assert_allclose(impedance.stiffness / impedance.stiffness0,
                                (4.0, 0.25, 2.0, 1.0, 4.0, 0.25))

@@ -88,6 +88,11 @@ class TaskSpaceImpedance:
         mujoco.mj_solveM(self._m, d, jac_minv, jac)
         return np.diag(np.linalg.inv(jac_minv @ jac.T))
 
+    @property
+    def goal(self) -> np.ndarray:
+        """Where the equilibrium arrives at the end of this control step (site pose)."""
+        return self._goal
+
     def reset(self, site_pose: np.ndarray) -> None:
         """Equilibrium on ``site_pose`` (position m, x-y-z angles rad); nominal stiffness."""
         self._start[:] = site_pose

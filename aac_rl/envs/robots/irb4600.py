@@ -133,8 +133,7 @@ class IRB4600(Robot):
     def _build(self, config: PegInHoleConfig) -> None:  # type: ignore[override]
         self.config = config
         self.joint_pd = config.action_mode == "joint_pd"
-        self.substep_control = not self.joint_pd
-        gravcomp = 1  # the impedance law adds the rest of qfrc_bias (Coriolis, centrifugal)
+        self.substep_control = not self.joint_pd  # impedance: a control law in Python
         self._mjcf_root = root = mjcf.RootElement(model="robot")
         base_pos = base_position(config)
         self.floor_height_m = float(base_pos[2])
@@ -143,71 +142,18 @@ class IRB4600(Robot):
                  rgba=(0.2, 0.2, 0.22, 1), contype=0, conaffinity=0)
         root.worldbody.add("camera", name="cell", pos=base_pos + (0.85, -4.3, 1.5),
                            xyaxes=(1, 0, 0, 0, 0.35, 1), fovy=45)
-        link_colour = (0.93, 0.47, 0.10, 1)  # ABB-ish orange
-        parent = base
-        self.joints = []
-        for i, ((offset, axis), mass, (fromto, radius)) in enumerate(
-                zip(JOINTS, LINK_MASSES_KG, LINK_CAPSULES)):
-            link = parent.add("body", name=f"link{i + 1}", pos=offset, gravcomp=gravcomp)
-            lo, hi = IRB4600_JOINT_LIMITS_RAD[i]
-            self.joints.append(link.add(
-                "joint", name=f"joint{i + 1}", type="hinge", axis=axis, range=(lo, hi),
-                limited=True, armature=ARMATURE[i], damping=JOINT_DAMPING[i],
-                actuatorfrcrange=(-TORQUE_LIMITS_NM[i], TORQUE_LIMITS_NM[i]),
-                actuatorfrclimited=True, actuatorgravcomp=self.joint_pd))
-            # contype/conaffinity 2: the links collide with each other (MuJoCo skips parent
-            # and child), not with the fixture or the pegs.
-            link.add("geom", name=f"link{i + 1}", type="capsule", fromto=fromto, size=(radius,),
-                     mass=mass, contype=2, conaffinity=2, rgba=link_colour)
-            parent = link
-        tool0 = parent.add("body", name="tool0", quat=_quat(_rotation((0, 1, 0), math.pi / 2)),
-                           gravcomp=gravcomp)
-        tool0.add("geom", name="sensor", type="cylinder", size=(0.04, SENSOR_LENGTH_M / 2),
-                  pos=(0, 0, SENSOR_LENGTH_M / 2), mass=SENSOR_MASS_KG,
-                  rgba=(0.3, 0.3, 0.35, 1), contype=0, conaffinity=0)
-        # The holder's frame: world-aligned at HOME_Q (pegs along -z, i.e. along tool0's z).
-        holder_quat = _quat(_rotation((0, 1, 0), math.pi))
-        self.wrist_site = tool0.add("site", name="wrist", pos=(0, 0, SENSOR_LENGTH_M),
-                                    quat=holder_quat, size=(0.004,))
-        wrist = tool0.add("body", name="wrist", pos=(0, 0, SENSOR_LENGTH_M), quat=holder_quat,
-                          gravcomp=1)
-        wrist.add("inertial", pos=(0, 0, 0), mass=WRIST_MASS_KG, diaginertia=WRIST_INERTIA)
-        inertia = [WRIST_MASS_KG + config.n_pegs * config.peg_mass_kg] * 3 + [WRIST_INERTIA[0]] * 3
-        self.wrist_joints = [
-            wrist.add("joint", name=name, type=kind, axis=axis, stiffness=k,
-                      damping=2.0 * math.sqrt(k * m))
-            for (name, kind, axis), k, m in zip(WRIST_JOINTS, config.arm_wrist_stiffness,
-                                                inertia)]
-        self.holder = add_peg_holder(root, wrist, config, gravcomp=1)
-        span = float(np.abs(peg_offsets_mm(config)).max()) * MM
-        self.holder.body.add("geom", name="plate", type="cylinder",
-                             size=(span + config.peg_diameter_mm / 2 * MM + 0.01, 0.005),
-                             pos=(0, 0, 0.005), mass=0, rgba=(0.5, 0.5, 0.55, 1),
-                             contype=0, conaffinity=0)
-
-        limits = np.array(IRB4600_JOINT_LIMITS_RAD)
-        if self.joint_pd:
-            self.actuators = [
-                root.actuator.add("intvelocity", name=f"q{i + 1}", joint=j, kp=kp,
-                                  actrange=tuple(limits[i]))
-                for i, (j, kp) in enumerate(zip(self.joints, config.arm_kp))]
-            self.actuators += [
-                root.actuator.add("velocity", name=f"qdot{i + 1}", joint=j, kv=kd,
-                                  ctrlrange=(-speed, speed))
-                for i, (j, kd, speed) in enumerate(
-                    zip(self.joints, config.arm_kd, IRB4600_MAX_SPEED_RAD_S))]
-        else:
-            self.actuators = [
-                root.actuator.add("motor", name=f"tau{i + 1}", joint=j,
-                                  ctrlrange=(-limit, limit))
-                for i, (j, limit) in enumerate(zip(self.joints, TORQUE_LIMITS_NM))]
+        link6 = self._add_links(base)
+        self._add_wrist_and_holder(link6, config)
+        self.actuators = self._add_actuators(config)
 
         self._joint_step = np.radians(config.arm_joint_step_deg)
         self._joint_velocity = np.radians(config.arm_joint_velocity_deg_s)
         # q_d stays a hair inside the limits, where the joint-limit constraint is inactive.
         margin = 1e-3
+        limits = np.array(IRB4600_JOINT_LIMITS_RAD)
         self._q_low, self._q_high = limits[:, 0] + margin, limits[:, 1] - margin
         self._q_target = np.zeros(6)
+        self._impedance: TaskSpaceImpedance | None = None
         self._inv_control_dt = 1.0 / config.control_timestep_s
         self._pose_action = PoseActionMap(config)
         self._to_si = np.array([MM] * 3 + [math.pi / 180.0] * 3)
@@ -218,12 +164,83 @@ class IRB4600(Robot):
         self._observations = {"joint_pos": np.zeros(6, np.float32),
                               "joint_vel": np.zeros(6, np.float32)} if self.joint_pd else {}
 
+    def _add_links(self, base: mjcf.Element) -> mjcf.Element:
+        """The six links and joints of the kinematics table; returns link 6. Every body is
+        gravity compensated by MuJoCo (in joint_pd through the actuators)."""
+        parent = base
+        self.joints = []
+        for i, ((offset, axis), mass, (fromto, radius)) in enumerate(
+                zip(JOINTS, LINK_MASSES_KG, LINK_CAPSULES)):
+            link = parent.add("body", name=f"link{i + 1}", pos=offset, gravcomp=1)
+            self.joints.append(link.add(
+                "joint", name=f"joint{i + 1}", type="hinge", axis=axis,
+                range=IRB4600_JOINT_LIMITS_RAD[i], limited=True, armature=ARMATURE[i],
+                damping=JOINT_DAMPING[i],
+                actuatorfrcrange=(-TORQUE_LIMITS_NM[i], TORQUE_LIMITS_NM[i]),
+                actuatorfrclimited=True, actuatorgravcomp=self.joint_pd))
+            # contype/conaffinity 2: the links collide with each other (MuJoCo skips parent
+            # and child), not with the fixture or the pegs.
+            link.add("geom", name=f"link{i + 1}", type="capsule", fromto=fromto, size=(radius,),
+                     mass=mass, contype=2, conaffinity=2, rgba=(0.93, 0.47, 0.10, 1))
+            parent = link
+        return parent
+
+    def _add_wrist_and_holder(self, link6: mjcf.Element, config: PegInHoleConfig) -> None:
+        """tool0, the F/T sensor body, the compliant wrist and the peg holder below it."""
+        tool0 = link6.add("body", name="tool0", quat=_quat(_rotation((0, 1, 0), math.pi / 2)),
+                          gravcomp=1)
+        tool0.add("geom", name="sensor", type="cylinder", size=(0.04, SENSOR_LENGTH_M / 2),
+                  pos=(0, 0, SENSOR_LENGTH_M / 2), mass=SENSOR_MASS_KG,
+                  rgba=(0.3, 0.3, 0.35, 1), contype=0, conaffinity=0)
+        # The holder's frame: world-aligned at HOME_Q (pegs along -z, i.e. along tool0's z).
+        # The wrist site is its rest pose on the flange: the frame the impedance controls.
+        holder_quat = _quat(_rotation((0, 1, 0), math.pi))
+        self.wrist_site = tool0.add("site", name="wrist", pos=(0, 0, SENSOR_LENGTH_M),
+                                    quat=holder_quat, size=(0.004,))
+        wrist = tool0.add("body", name="wrist", pos=(0, 0, SENSOR_LENGTH_M), quat=holder_quat,
+                          gravcomp=1)
+        wrist.add("inertial", pos=(0, 0, 0), mass=WRIST_MASS_KG, diaginertia=WRIST_INERTIA)
+        moving = WRIST_MASS_KG + config.n_pegs * config.peg_mass_kg
+        inertia = [moving] * 3 + [WRIST_INERTIA[0]] * 3
+        self.wrist_joints = [
+            wrist.add("joint", name=name, type=kind, axis=axis, stiffness=k,
+                      damping=2.0 * math.sqrt(k * m))  # critically damped
+            for (name, kind, axis), k, m in zip(WRIST_JOINTS, config.arm_wrist_stiffness,
+                                                inertia)]
+        self.holder = add_peg_holder(self._mjcf_root, wrist, config, gravcomp=1)
+        span = float(np.abs(peg_offsets_mm(config)).max()) * MM
+        self.holder.body.add("geom", name="plate", type="cylinder",
+                             size=(span + config.peg_diameter_mm / 2 * MM + 0.01, 0.005),
+                             pos=(0, 0, 0.005), mass=0, rgba=(0.5, 0.5, 0.55, 1),
+                             contype=0, conaffinity=0)
+
+    def _add_actuators(self, config: PegInHoleConfig) -> list[mjcf.Element]:
+        """joint_pd: position (intvelocity) then velocity servos; otherwise torque motors."""
+        actuator = self._mjcf_root.actuator
+        if not self.joint_pd:
+            return [actuator.add("motor", name=f"tau{i + 1}", joint=j, ctrlrange=(-lim, lim))
+                    for i, (j, lim) in enumerate(zip(self.joints, TORQUE_LIMITS_NM))]
+        servos = [actuator.add("intvelocity", name=f"q{i + 1}", joint=j, kp=kp,
+                               actrange=IRB4600_JOINT_LIMITS_RAD[i])
+                  for i, (j, kp) in enumerate(zip(self.joints, config.arm_kp))]
+        return servos + [actuator.add("velocity", name=f"qdot{i + 1}", joint=j, kv=kd,
+                                      ctrlrange=(-speed, speed))
+                         for i, (j, kd, speed) in enumerate(
+                             zip(self.joints, config.arm_kd, IRB4600_MAX_SPEED_RAD_S))]
+
+    @property
+    def joint_target(self) -> np.ndarray:
+        """``joint_pd``: the desired joint angles q_d (rad)."""
+        return self._q_target
+
+    @property
+    def impedance(self) -> TaskSpaceImpedance | None:
+        """The impedance controller (``None`` in ``joint_pd``)."""
+        return self._impedance
+
     # ------------------------------------------------------------------------------ specs
     def action_spec(self) -> specs.BoundedArray:
-        if self.joint_pd:
-            size = 12
-        else:
-            size = 12 if self.config.arm_stiffness_action else 6
+        size = 12 if self.joint_pd or self.config.arm_stiffness_action else 6
         return specs.BoundedArray(shape=(size,), dtype=np.float32, minimum=-1.0, maximum=1.0,
                                   name="action")
 
@@ -237,7 +254,6 @@ class IRB4600(Robot):
         d = self._data
         self._ft_site_id = int(physics.bind(self.holder.ft_site).element_id)
         self._wrist_site_id = int(physics.bind(self.wrist_site).element_id)
-        self._site_pos = d.site_xpos[self._ft_site_id]
         self._site_mat = d.site_xmat[self._ft_site_id].reshape(3, 3)
         if self.joint_pd:
             if not np.array_equal(physics.bind(self.actuators[:6]).actadr, np.arange(6)):
