@@ -7,7 +7,7 @@ from aac_rl.envs import PegInHoleConfig, make_composer_env
 from aac_rl.train.config import config_dir
 
 
-@pytest.mark.parametrize("name", ["arm_single", "arm_dual", "arm_triple"])
+@pytest.mark.parametrize("name", ["arm_single", "arm_dual", "arm_triple", "arm_joint_pd"])
 def test_arm_presets_build(name):
     preset = OmegaConf.to_container(OmegaConf.load(config_dir() / "env" / f"{name}.yaml"))
     preset.pop("defaults")

@@ -1,0 +1,16 @@
+# One peg on the IRB 4600 arm in the paper's joint-space action (eq. 8): the action is the change
+# of the desired joint angles and the desired joint velocities (12,), torque
+# Kp (q_d - q) + Kd (qdot_d - qdot) from MuJoCo's position + velocity actuators. The observation
+# adds joint_pos and joint_vel (the actor reads `observation`; a critic can take them through
+# algo.critic_inputs=[joint_pos,joint_vel]).
+# Measured (docs/envs.md, "joint_pd on the arm"; benchmarks/joint_pd_exploration.py): the zero
+# action (the untrained zero-initialised actor) succeeds in 0% of episodes, and TD3's 0.1
+# exploration noise never touches the fixture (lowest tip 1.4 mm above the hole top in 20
+# episodes), so no learning signal reaches a TD3 learner from this preset as it stands.
+defaults:
+  - _base
+  - _self_
+robot: irb4600
+n_pegs: 1
+action_mode: joint_pd
+step_reward: -0.01
