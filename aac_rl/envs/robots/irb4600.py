@@ -140,8 +140,8 @@ class IRB4600(Robot):
         base = root.worldbody.add("body", name="base", pos=base_pos)
         base.add("geom", name="base", type="cylinder", size=(0.25, 0.15), pos=(0, 0, 0.15),
                  rgba=(0.2, 0.2, 0.22, 1), contype=0, conaffinity=0)
-        root.worldbody.add("camera", name="cell", pos=base_pos + (0.85, -4.3, 1.5),
-                           xyaxes=(1, 0, 0, 0, 0.35, 1), fovy=45)
+        root.worldbody.add("camera", name="cell", pos=base_pos + (0.85, -5.6, 1.9),
+                           xyaxes=(1, 0, 0, 0, 0.25, 1), fovy=45)
         link6 = self._add_links(base)
         self._add_wrist_and_holder(link6, config)
         self.actuators = self._add_actuators(config)
