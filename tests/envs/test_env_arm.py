@@ -190,3 +190,15 @@ def test_stiffness_action_scales_k_within_bounds():
     impedance = env.task.robot.impedance
     np.testing.assert_allclose(impedance.stiffness / impedance.stiffness0,
                                (4.0, 0.25, 2.0, 1.0, 4.0, 0.25))
+
+
+@pytest.mark.parametrize("n_pegs", [1, 3])
+def test_arm_starts_where_the_cartesian_robot_starts(n_pegs):
+    """Same seed, same start pose: position and x-y-z angles of the observation agree, so the
+    12-D observation means the same for both robots."""
+    config = PegInHoleConfig(n_pegs=n_pegs, init_rot_noise_deg=3.0)
+    cartesian = make_env(config, seed=5).reset()["observation"]
+    arm = make_env(PegInHoleConfig(n_pegs=n_pegs, init_rot_noise_deg=3.0, robot="irb4600",
+                                   action_mode="impedance"), seed=5).reset()["observation"]
+    assert cartesian[3:6].abs().max() > 0.5  # a rotation was drawn
+    torch.testing.assert_close(arm[:6], cartesian[:6], atol=1e-4, rtol=0)
