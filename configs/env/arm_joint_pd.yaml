@@ -3,10 +3,10 @@
 # Kp (q_d - q) + Kd (qdot_d - qdot) from MuJoCo's position + velocity actuators. The observation
 # adds joint_pos and joint_vel (the actor reads `observation`; a critic can take them through
 # algo.critic_inputs=[joint_pos,joint_vel]).
-# Measured (docs/envs.md, "joint_pd on the arm"; benchmarks/joint_pd_exploration.py): the zero
-# action (the untrained zero-initialised actor) succeeds in 0% of episodes, and TD3's 0.1
-# exploration noise never touches the fixture (lowest tip 1.4 mm above the hole top in 20
-# episodes), so no learning signal reaches a TD3 learner from this preset as it stands.
+# Measured (docs/envs.md, "joint_pd on the arm"): the zero action (the untrained
+# zero-initialised actor) succeeds in 0% of episodes; a TD3 pilot (one seed) reached 10/10 at
+# 5000 frames (TD3's uniform-random warm-up touches the fixture, and the unsafe reward
+# -1 + D_t/D_e presumably pays it for depth).
 defaults:
   - _base
   - _self_
