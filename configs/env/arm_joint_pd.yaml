@@ -4,9 +4,10 @@
 # adds joint_pos and joint_vel (the actor reads `observation`; a critic can take them through
 # algo.critic_inputs=[joint_pos,joint_vel]).
 # Measured (docs/envs.md, "joint_pd on the arm"): the zero action (the untrained
-# zero-initialised actor) succeeds in 0% of episodes; a TD3 pilot (one seed) reached 10/10 at
-# 5000 frames (TD3's uniform-random warm-up touches the fixture, and the unsafe reward
-# -1 + D_t/D_e presumably pays it for depth).
+# zero-initialised actor) succeeds in 0% of episodes; TD3 pilots (one seed, 10 evaluation
+# episodes) reached 100% / 90% / 0% / 100% at 5e3 / 1e4 / 1.5e4 / 2e4 frames with one peg and
+# 40% at 1e4 frames with env.n_pegs=2 (TD3's uniform-random warm-up touches the fixture, and
+# the unsafe reward -1 + D_t/D_e presumably pays it for depth).
 defaults:
   - _base
   - _self_
