@@ -6,7 +6,7 @@
 # Measured (docs/envs.md, "joint_pd on the arm"): the zero action (the untrained
 # zero-initialised actor) succeeds in 0% of episodes; TD3 pilots (one seed, 10 evaluation
 # episodes) reached 100% / 90% / 0% / 100% at 5e3 / 1e4 / 1.5e4 / 2e4 frames with one peg and
-# 40% at 1e4 frames with env.n_pegs=2 (TD3's uniform-random warm-up touches the fixture, and
+# 40% at 1e4 frames with env.n_pegs=2, 10% / 0% at 5e3 / 1e4 with 3 pegs (TD3's uniform-random warm-up touches the fixture, and
 # the unsafe reward -1 + D_t/D_e presumably pays it for depth).
 defaults:
   - _base
