@@ -5,9 +5,10 @@
 # algo.critic_inputs=[joint_pos,joint_vel]).
 # Measured (docs/envs.md, "joint_pd on the arm"): the zero action (the untrained
 # zero-initialised actor) succeeds in 0% of episodes; TD3 pilots (one seed, 10 evaluation
-# episodes) reached 100% / 90% / 0% / 100% at 5e3 / 1e4 / 1.5e4 / 2e4 frames with one peg and
-# 40% at 1e4 frames with env.n_pegs=2, 10% / 0% at 5e3 / 1e4 with 3 pegs (TD3's uniform-random warm-up touches the fixture, and
-# the unsafe reward -1 + D_t/D_e presumably pays it for depth).
+# episodes) reached 100% / 90% / 0% / 100% at 5e3 / 1e4 / 1.5e4 / 2e4 frames with one peg,
+# 40% at 1e4 frames with env.n_pegs=2, and 10% / 0% at 5e3 / 1e4 frames with 3 pegs. (TD3's
+# uniform-random warm-up touches the fixture; the unsafe reward -1 + D_t/D_e presumably pays
+# it for depth.)
 defaults:
   - _base
   - _self_
