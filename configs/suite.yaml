@@ -6,12 +6,15 @@
 #   aac-rl suite experiment=paper_curves backend=ray ray_address=auto jobs=64
 # Re-running the same command skips finished runs and resumes interrupted ones. Any key of the
 # preset can be overridden: 'experiment.seeds=[0,1,2]' experiment.frames=20000 ...
+# Finished runs' small artefacts are copied to results_dir (commit it): a later session's suite
+# skips the runs found there even when output_dir is gone (docs/experiments.md, "Results").
 # The keys below are those of aac_rl.experiments.SuiteConfig.
 defaults:
   - experiment: smoke
   - _self_
 
 output_dir: suites/${experiment.name}
+results_dir: results/${experiment.name}   # kept results (git-tracked); null keeps nothing
 jobs: 2                    # runs in flight at once (worker processes, or Ray tasks)
 backend: local             # local (process pool on this machine) | ray (pip install 'ray[default]')
 ray_address: null          # ray.init(address=...): auto joins a running cluster, null starts one

@@ -55,10 +55,26 @@ def run_local(units: Sequence[Unit], *, jobs: int, on_outcome: OnOutcome) -> Non
                 _report(outcomes, results, on_outcome)
 
 
-def run_ray(units: Sequence[Unit], *, address: str | None, on_outcome: OnOutcome) -> None:
-    """Run ``units`` as Ray tasks, one CPU per worker thread, on the cluster at ``address``."""
+def run_ray(units: Sequence[Unit], *, address: str | None, num_cpus: int,
+            on_outcome: OnOutcome) -> None:
+    """Run ``units`` as Ray tasks, one CPU per worker thread, on the cluster at ``address``;
+    with no address, on a local Ray runtime of ``num_cpus`` CPUs (no dashboard) started for
+    these units and shut down after them. A runtime already initialised in this process is
+    used as it is."""
     ray = import_ray()
-    ray.init(address=address, ignore_reinit_error=True)
+    started = not ray.is_initialized()
+    if started and address is None:
+        ray.init(num_cpus=num_cpus, include_dashboard=False)
+    elif started:
+        ray.init(address=address)
+    try:
+        _run_ray_tasks(ray, units, on_outcome)
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def _run_ray_tasks(ray, units: Sequence[Unit], on_outcome: OnOutcome) -> None:
     remote_unit = ray.remote(run_unit)
     refs, owner = [], {}
     for unit in units:  # units holding sources come before the units built on them

@@ -10,6 +10,11 @@ allowed is a larger frame budget: a finished run is then *extended* from its las
 so a suite can be run at 5e4 frames first and at 1e5 later without redoing the first half. A
 transfer built on a source that has since been extended is an error too: it tested or re-trained
 the shorter-trained policy.
+
+With a results folder (:mod:`aac_rl.experiments.archive`), a run whose folder is gone but whose
+small artefacts were kept there is finished too (checked against the config kept with it), and
+the transfers built on it read its kept policy. Such a run cannot be extended: its replay buffer
+was not kept, so asking it for more frames is an error that says what to do.
 """
 
 from __future__ import annotations
@@ -58,24 +63,32 @@ class Ticket:
     """Environment steps the job simulates (frames, or episodes x steps for a test): the unit
     of the suite's progress bar."""
     threads: int = 1
+    kept: str | None = None
+    """The run's folder in the results folder; None without a results folder."""
+    weights: str = ""
+    """The folder whose ``checkpoint.pt`` holds the run's final agent, for the transfers built
+    on it: the run folder, or the results folder when only that one has the finished run."""
 
     @property
     def id(self) -> str:
         return self.job.id
 
 
-def plan(spec: SuiteSpec, suite_dir: Path, *, threads: int = 1) -> list[Ticket]:
-    """Compose and validate every run of ``spec`` under ``suite_dir``; read each run's state."""
+def plan(spec: SuiteSpec, suite_dir: Path, *, threads: int = 1,
+         results_dir: Path | None = None) -> list[Ticket]:
+    """Compose and validate every run of ``spec`` under ``suite_dir``; read each run's state
+    there, or in ``results_dir`` for the runs kept there and gone from ``suite_dir``."""
     tickets: dict[str, Ticket] = {}
     compose = _Composer()
     for job in expand(spec):
         path = suite_dir / job.id
+        kept = None if results_dir is None else Path(results_dir) / job.id
         if job.kind == "test":
             source = tickets[job.source]
             trained = OmegaConf.create(source.config_yaml)
             episodes = trained.eval_episodes
             cfg = compose("evaluate", job, [
-                f"checkpoint={source.path}",
+                f"checkpoint={source.weights}",
                 f"env={job.condition.task}",
                 f"setting={job.condition.setting}",
                 f"episodes={episodes}",
@@ -85,21 +98,48 @@ def plan(spec: SuiteSpec, suite_dir: Path, *, threads: int = 1) -> list[Ticket]:
                 f"output={path / EVALUATION_NAME}",
                 *job.overrides,
             ])
-            state: RunState = "done" if (path / EVALUATION_NAME).is_file() else "new"
+            record = _finished_folder(path, kept, EVALUATION_NAME)
+            state: RunState = "done" if record is not None else "new"
             work = episodes * cfg.env.episode_steps
         else:
             folders = [f"output_dir={path}", "progress=false"]
             if job.source is not None:
-                folders.append(f"init_from={tickets[job.source].path}")
+                folders.append(f"init_from={tickets[job.source].weights}")
             cfg = _validated(compose("train", job, [*job.overrides, *folders]), job)
-            _check_same_experiment(path, cfg, job)
-            state = _train_state(path, job)
+            started = (path / SUMMARY_NAME).is_file() or (path / CHECKPOINT_NAME).is_file()
+            record = path if started else _finished_folder(path, kept, SUMMARY_NAME)
+            _check_same_experiment(record or path, cfg, job)
+            state = _train_state(record or path, job, kept_only=record not in (None, path))
             work = job.frames
+        if job.source is not None and state != "done":
+            _check_source_weights(job, tickets[job.source])
         if state == "done" and job.source is not None:
-            _check_built_on_final_source(path, job, tickets[job.source])
+            _check_built_on_final_source(record, job, tickets[job.source])
         tickets[job.id] = Ticket(job=job, path=str(path), state=state, work=work,
-                                 config_yaml=OmegaConf.to_yaml(cfg, resolve=True), threads=threads)
+                                 config_yaml=OmegaConf.to_yaml(cfg, resolve=True), threads=threads,
+                                 kept=None if kept is None else str(kept),
+                                 weights=str(record if record is not None else path))
     return list(tickets.values())
+
+
+def _finished_folder(path: Path, kept: Path | None, record: str) -> Path | None:
+    """Where the run's finishing ``record`` is: its run folder, else its results folder."""
+    for folder in (path, kept):
+        if folder is not None and (folder / record).is_file():
+            return folder
+    return None
+
+
+def _check_source_weights(job: Job, source: Ticket) -> None:
+    """A transfer still to run needs the final agent of a source kept in the results folder
+    only (kept without it when no transfer started from it at the time)."""
+    kept_only = source.state == "done" and source.weights == source.kept
+    if kept_only and not (Path(source.weights) / CHECKPOINT_NAME).is_file():
+        raise ValueError(
+            f"run {job.id}: its source {source.id} finished, but {source.weights} has no "
+            f"{CHECKPOINT_NAME} to start from (it was kept when no transfer needed it); "
+            f"delete {source.weights} to train the source again"
+        )
 
 
 class _Composer:
@@ -128,12 +168,21 @@ def _validated(cfg: DictConfig, job: Job) -> DictConfig:
         raise ValueError(f"run {job.id}: {error}") from error
 
 
-def _train_state(path: Path, job: Job) -> RunState:
-    checkpointed = (path / CHECKPOINT_NAME).is_file()
+def _train_state(path: Path, job: Job, *, kept_only: bool) -> RunState:
+    """``path``: the run folder, or (``kept_only``) the results folder when only that one has
+    the finished run."""
+    checkpointed = (path / CHECKPOINT_NAME).is_file() and not kept_only
     if (path / SUMMARY_NAME).is_file():
         trained = json.loads((path / SUMMARY_NAME).read_text()).get("frames", job.frames)
         if trained >= job.frames:
             return "done"
+        if kept_only:
+            raise ValueError(
+                f"run {job.id}: finished at {trained} frames and is now asked for {job.frames}, "
+                f"but only its results folder {path} is left, without the replay buffer an "
+                f"extension resumes from; run the suite with frames={trained}, or delete "
+                f"{path} to train it again for {job.frames} frames"
+            )
         if not checkpointed:
             raise ValueError(f"run {job.id}: finished at {trained} frames and is now asked for "
                              f"{job.frames}, but {path} has no checkpoint to extend it from")

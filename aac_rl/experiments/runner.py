@@ -7,6 +7,7 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
+from aac_rl.experiments.archive import keep_run
 from aac_rl.experiments.backends import import_ray, run_local, run_ray
 from aac_rl.experiments.manifest import write_manifest
 from aac_rl.experiments.plan import Ticket, plan
@@ -35,36 +36,48 @@ def run_suite(spec: SuiteSpec, config: SuiteConfig, *, progress: bool = True) ->
     if config.backend == "ray":
         import_ray()  # a missing optional dependency fails before any work
     suite_dir = Path(config.output_dir)
-    tickets = plan(spec, suite_dir, threads=config.threads_per_job)
+    results_dir = None if config.results_dir is None else Path(config.results_dir)
+    tickets = plan(spec, suite_dir, threads=config.threads_per_job, results_dir=results_dir)
     states = Counter(t.state for t in tickets)
-    print(f"suite {spec.name} in {suite_dir}: {len(tickets)} runs: {states['done']} finished, "
-          f"{states['resume']} to resume, {states['new']} to start "
+    kept = f" (results kept in {results_dir})" if results_dir is not None else ""
+    print(f"suite {spec.name} in {suite_dir}{kept}: {len(tickets)} runs: "
+          f"{states['done']} finished, {states['resume']} to resume, {states['new']} to start "
           f"({config.backend}, {config.jobs} at a time)")
     if config.dry_run:
         for ticket in tickets:
-            print(f"  {ticket.state:<6} {ticket.id}  ({ticket.work} steps)")
+            where = "  (in the results folder only)" if ticket.weights == ticket.kept else ""
+            print(f"  {ticket.state:<6} {ticket.id}  ({ticket.work} steps){where}")
         return SuiteResult(tickets, [], 0.0)
 
     write_manifest(spec, suite_dir)
     start = time.perf_counter()
-    skipped = [Outcome(t.id, "skipped") for t in tickets if t.state == "done"]
+    sources = {t.job.source for t in tickets if t.job.source is not None}
+    done = [t for t in tickets if t.state == "done"]
+    if results_dir is not None:
+        write_manifest(spec, results_dir)
+        for ticket in done:  # finished before the results folder had them
+            keep_run(ticket, with_weights=ticket.id in sources)
+    skipped = [Outcome(t.id, "skipped") for t in done]
     todo = [t for t in tickets if t.state != "done"]
     bar = SuiteProgress(todo, name=spec.name, enabled=progress and bool(todo))
     by_id = {t.id: t for t in tickets}
 
     def on_outcome(outcome: Outcome) -> None:
-        log = Path(by_id[outcome.id].path) / ERROR_LOG_NAME
+        ticket = by_id[outcome.id]
+        log = Path(ticket.path) / ERROR_LOG_NAME
         if outcome.status == "failed":  # written at once: a suite may run for days
             log.parent.mkdir(parents=True, exist_ok=True)
             log.write_text(outcome.error)
         elif outcome.ok:
             log.unlink(missing_ok=True)  # an earlier attempt's
+            keep_run(ticket, with_weights=ticket.id in sources)  # at once, like the log
         bar(outcome)
 
     units = group_populations(todo, config.population_size)
     try:
         if config.backend == "ray":
-            run_ray(units, address=config.ray_address, on_outcome=on_outcome)
+            run_ray(units, address=config.ray_address,
+                    num_cpus=config.jobs * config.threads_per_job, on_outcome=on_outcome)
         else:
             run_local(units, jobs=config.jobs, on_outcome=on_outcome)
     finally:

@@ -9,6 +9,7 @@ the field's name instead of half-way through a suite that runs for days.
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -169,12 +170,16 @@ class SuiteConfig:
     """How ``aac-rl suite`` runs a spec (the top-level keys of ``configs/suite.yaml``)."""
 
     output_dir: str
+    results_dir: str | None = None
+    """Where finished runs' small artefacts are kept (:mod:`aac_rl.experiments.archive`), and
+    read back as finished when their run folder is gone; None keeps nothing."""
     jobs: int = 1
     """Runs in flight at once (local worker processes, or Ray tasks)."""
     backend: str = "local"
     """``local`` (a process pool on this machine) or ``ray`` (a Ray cluster)."""
     ray_address: str | None = None
-    """``ray.init(address=...)``: ``auto`` joins a running cluster, null starts a local one."""
+    """``ray.init(address=...)``: ``auto`` joins a running cluster; null starts a local one of
+    ``jobs x threads_per_job`` CPUs (so ``jobs`` runs at a time, as locally) for the suite."""
     threads_per_job: int = 1
     """Torch intra-op threads per job; jobs, not threads, are the unit of parallelism."""
     population_size: int = 10
@@ -188,6 +193,14 @@ class SuiteConfig:
     def __post_init__(self) -> None:
         if not isinstance(self.output_dir, str) or not self.output_dir:
             raise ValueError(f"output_dir must be a folder path, got {self.output_dir!r}")
+        if self.results_dir is not None and (not isinstance(self.results_dir, str)
+                                             or not self.results_dir):
+            raise ValueError(f"results_dir must be a folder path or null, got "
+                             f"{self.results_dir!r}")
+        if self.results_dir is not None and (
+                os.path.abspath(self.results_dir) == os.path.abspath(self.output_dir)):
+            raise ValueError(f"results_dir={self.results_dir!r} is the output_dir; give the "
+                             "kept results their own folder (or results_dir=null)")
         _positive_int(self.jobs, "jobs")
         _positive_int(self.threads_per_job, "threads_per_job")
         _positive_int(self.population_size, "population_size")

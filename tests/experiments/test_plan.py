@@ -125,3 +125,49 @@ def test_a_transfer_from_a_since_extended_source_is_an_error(tmp_path, small_spe
     (tmp_path / transfer.id / name).write_text(json.dumps(
         {"frames": small_spec.transfer_frames, **record}))
     assert {t.id: t for t in plan(small_spec, tmp_path)}[transfer.id].state == "done"
+
+
+def test_a_run_kept_only_in_the_results_folder_is_finished(tmp_path, small_spec):
+    """Its transfers read the policy kept there; its run folder is not needed."""
+    results, runs = tmp_path / "results", tmp_path / "runs"
+    source = plan(small_spec, runs, results_dir=results)[0]
+    assert source.kept == str(results / source.id) and source.weights == source.path
+    kept = _finished(results, source, small_spec.frames)
+    (kept / "checkpoint.pt").write_text("")
+    tickets = {t.id: t for t in plan(small_spec, runs, results_dir=results)}
+    assert tickets[source.id].state == "done"
+    assert tickets[source.id].weights == str(kept)
+    retrain = OmegaConf.create(tickets["transfer/to_dual/td3/retrain/seed0"].config_yaml)
+    test = OmegaConf.create(tickets["transfer/to_dual/td3/test/seed0"].config_yaml)
+    assert retrain.init_from == test.checkpoint == str(kept)
+    # Without the results folder the same run is still to do.
+    assert plan(small_spec, runs)[0].state == "new"
+    # A run folder with a checkpoint wins: the run is under way there.
+    (runs / source.id).mkdir(parents=True)
+    (runs / source.id / "checkpoint.pt").write_text("")
+    assert plan(small_spec, runs, results_dir=results)[0].state == "resume"
+
+
+def test_a_kept_run_is_not_extended_and_not_reused_for_another_experiment(tmp_path, small_spec):
+    results, runs = tmp_path / "results", tmp_path / "runs"
+    ticket = plan(small_spec, runs, results_dir=results)[0]
+    kept = _finished(results, ticket, small_spec.frames // 2)
+    (kept / "checkpoint.pt").write_text("")  # a source's kept agent: no replay buffer
+    with pytest.raises(ValueError, match=rf"run {ticket.id}: finished at 500 frames and is now "
+                                         "asked for 1000, but only its results folder .* without "
+                                         "the replay buffer"):
+        plan(small_spec, runs, results_dir=results)
+    saved = OmegaConf.load(kept / "config.yaml")
+    saved.total_frames, saved.algo.batch_size = small_spec.frames, 7
+    OmegaConf.save(saved, kept / "config.yaml")
+    with pytest.raises(ValueError, match=rf"run {ticket.id}: .*algo.batch_size: 7 -> 200"):
+        plan(small_spec, runs, results_dir=results)
+
+
+def test_a_transfer_whose_kept_source_has_no_policy_is_an_error(tmp_path, small_spec):
+    results, runs = tmp_path / "results", tmp_path / "runs"
+    source = plan(small_spec, runs, results_dir=results)[0]
+    _finished(results, source, small_spec.frames)  # kept without its checkpoint.pt
+    with pytest.raises(ValueError, match=rf"run transfer/to_dual/td3/test/seed0: its source "
+                                         rf"{source.id} finished, but .* has no checkpoint.pt"):
+        plan(small_spec, runs, results_dir=results)

@@ -3,6 +3,7 @@
 import dataclasses
 import importlib.util
 import json
+import shutil
 
 import pytest
 from omegaconf import OmegaConf
@@ -21,9 +22,11 @@ def smoke_spec() -> SuiteSpec:
 
 
 def test_smoke_suite_then_plot_then_nothing_to_redo(tmp_path, capsys):
-    """The acceptance check of the whole pipeline (about a minute on 2 cores)."""
-    suite = tmp_path / "smoke"
-    assert main(["suite", "experiment=smoke", f"output_dir={suite}", "jobs=2"]) == 0
+    """The acceptance check of the whole pipeline (about a minute on 2 cores), then the next
+    session's view of it: the run folders gone, only the results folder left."""
+    suite, results = tmp_path / "smoke", tmp_path / "results"
+    assert main(["suite", "experiment=smoke", f"output_dir={suite}", f"results_dir={results}",
+                 "jobs=2"]) == 0
     lines = capsys.readouterr()
     assert "16 runs: 0 finished, 0 to resume, 16 to start" in lines.out
     assert "16 done" in lines.out
@@ -44,8 +47,43 @@ def test_smoke_suite_then_plot_then_nothing_to_redo(tmp_path, capsys):
     assert len(list((suite / "report").glob("*.png"))) == 4
 
     capsys.readouterr()
-    assert main(["suite", "experiment=smoke", f"output_dir={suite}"]) == 0
+    assert main(["suite", "experiment=smoke", f"output_dir={suite}", f"results_dir={results}"]) == 0
     assert "16 runs: 16 finished, 0 to resume, 0 to start" in capsys.readouterr().out
+
+    # What the results folder keeps: the small artefacts, the agent of transfer sources only.
+    kept = {str(p.relative_to(results)) for p in results.rglob("*") if p.is_file()}
+    # suite.json; 12 training runs x (config, metrics, summary); 4 sources' agents; 4 tests
+    assert "suite.json" in kept and len(kept) == 1 + 12 * 3 + 4 + 4
+    assert {p for p in kept if p.endswith("checkpoint.pt")} == {
+        f"train/{a}/single_f05_c1/seed{s}/checkpoint.pt" for a in ("td3", "aac_k2") for s in (0, 1)}
+    assert not any("buffer" in p or "population" in p for p in kept)
+
+    # The next session: only the results folder survived.
+    shutil.rmtree(suite)
+    assert main(["plot", f"suite_dir={results}", f"output_dir={tmp_path / 'figures'}"]) == 0
+    assert (tmp_path / "figures/results.md").read_text() == report
+    capsys.readouterr()
+    assert main(["suite", "experiment=smoke", f"output_dir={suite}", f"results_dir={results}"]) == 0
+    assert "16 runs: 16 finished, 0 to resume, 0 to start" in capsys.readouterr().out
+    # A transfer still to do finds its source policy in the results folder.
+    for lost in ("transfer/single_to_dual/td3/test/seed0", "transfer/single_to_dual/td3/retrain"):
+        shutil.rmtree(results / lost)
+    assert main(["suite", "experiment=smoke", f"output_dir={suite}", f"results_dir={results}",
+                 "dry_run=true"]) == 0
+    listing = capsys.readouterr().out
+    assert "16 runs: 13 finished, 0 to resume, 3 to start" in listing
+    assert "  done   train/td3/single_f05_c1/seed0  (400 steps)  (in the results folder only)" \
+        in listing
+    assert main(["suite", "experiment=smoke", f"output_dir={suite}", f"results_dir={results}"]) == 0
+    assert "3 done, 13 skipped" in capsys.readouterr().out
+    source = str(results / "train/td3/single_f05_c1/seed0/checkpoint.pt")
+    assert json.loads((suite / "transfer/single_to_dual/td3/test/seed0/evaluation.json")
+                      .read_text())["checkpoint"] == source
+    again = json.loads((results / "transfer/single_to_dual/td3/retrain/seed1/summary.json")
+                       .read_text())
+    assert again["source_frames"] == 400
+    assert OmegaConf.load(suite / "transfer/single_to_dual/td3/retrain/seed1/config.yaml"
+                          ).init_from == str(results / "train/td3/single_f05_c1/seed1")
 
 
 def test_interrupted_run_resumes_to_the_uninterrupted_result(tmp_path, monkeypatch):
@@ -125,18 +163,27 @@ def test_a_failed_run_blocks_its_dependents_not_the_others(tmp_path):
 
 @pytest.mark.skipif(importlib.util.find_spec("ray") is not None, reason="Ray is installed")
 def test_ray_backend_without_ray_says_how_to_get_it(tmp_path, capsys):
-    assert main(["suite", f"output_dir={tmp_path}", "backend=ray"]) == 2
+    assert main(["suite", f"output_dir={tmp_path}", "results_dir=null", "backend=ray"]) == 2
     assert "pip install 'ray[default]'" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())  # failed before any work
 
 
-def test_ray_backend_runs_sources_before_their_transfers(tmp_path, capsys):
-    """Runs only where Ray is installed (it is an optional dependency)."""
-    pytest.importorskip("ray")
-    suite = tmp_path / "ray"
-    assert main(["suite", f"output_dir={suite}", "backend=ray", "experiment.seeds=[0]"]) == 0
-    assert "8 done" in capsys.readouterr().out
-    assert (suite / "transfer/single_to_dual/td3/test/seed0/evaluation.json").is_file()
+def test_ray_backend_runs_populations_and_sources_before_their_transfers(tmp_path, capsys):
+    """On a real local Ray runtime (2 CPUs, started and shut down by the suite); runs only
+    where Ray is installed (an optional dependency; CI installs it)."""
+    ray = pytest.importorskip("ray")
+    suite, results = tmp_path / "ray", tmp_path / "results"
+    assert main(["suite", f"output_dir={suite}", f"results_dir={results}", "backend=ray",
+                 "jobs=2"]) == 0
+    assert "16 done" in capsys.readouterr().out
+    assert not ray.is_initialized()  # the suite's own runtime is shut down
+    # the seeds of each training group ran as one population (one Ray task)
+    assert (suite / "train/td3/single_f05_c1/population-seed0-seed1.pt").is_file()
+    assert (suite / "transfer/single_to_dual/aac_k2/retrain/population-seed0-seed1.pt").is_file()
+    test = json.loads((suite / "transfer/single_to_dual/td3/test/seed0/evaluation.json")
+                      .read_text())
+    assert test["source_frames"] == 400
+    assert (results / "transfer/single_to_dual/td3/test/seed0/evaluation.json").is_file()
 
 
 def test_failures_are_logged_in_the_run_folder_and_fail_the_suite(tmp_path, monkeypatch, capsys):
@@ -159,7 +206,7 @@ def test_failures_are_logged_in_the_run_folder_and_fail_the_suite(tmp_path, monk
     out = capsys.readouterr().out
     assert "(RuntimeError: boom)" in out and "15 done, 1 failed" in out
     assert (tmp_path / "suite.json").is_file()
-    assert main(["suite", f"output_dir={tmp_path}", "dry_run=true"]) == 0
+    assert main(["suite", f"output_dir={tmp_path}", "results_dir=null", "dry_run=true"]) == 0
     listing = capsys.readouterr().out  # the fake backend wrote no results: all still to run
     assert "16 to start" in listing
     assert "  new    train/td3/single_f05_c1/seed0  (400 steps)" in listing
