@@ -9,6 +9,7 @@ pay for torch and matplotlib)::
     from aac_rl.experiments.spec import SuiteSpec, SuiteConfig   # a validated preset
     from aac_rl.experiments.grid import expand                   # its runs and their folders
     from aac_rl.experiments.runner import run_suite              # run what is unfinished
+    from aac_rl.experiments.archive import keep_run              # the kept results folder
     from aac_rl.experiments.report import ReportConfig, make_report
     from aac_rl.experiments.stats import interquartile_mean, bootstrap_ci, frames_to_threshold
 """

@@ -210,7 +210,7 @@ def _check_same_experiment(path: Path, cfg: DictConfig, job: Job) -> None:
         raise ValueError(
             f"run {job.id}: {path} was trained for total_frames={saved['total_frames']}, more "
             f"than the {wanted['total_frames']} asked now; a suite extends runs, it does not "
-            "shorten them (give the suite another output_dir)"
+            "shorten them (give the suite another output_dir and results_dir)"
         )
     saved["total_frames"] = wanted["total_frames"]  # a larger budget extends the run
     differing = sorted(k for k in saved.keys() | wanted.keys() if saved.get(k) != wanted.get(k))
@@ -218,7 +218,7 @@ def _check_same_experiment(path: Path, cfg: DictConfig, job: Job) -> None:
         shown = ", ".join(f"{k}: {saved.get(k)!r} -> {wanted.get(k)!r}" for k in differing[:5])
         raise ValueError(
             f"run {job.id}: {saved_path} was written for a different experiment ({shown}); "
-            "delete that run folder or give the suite another output_dir"
+            "delete that run folder or give the suite another output_dir and results_dir"
         )
 
 
