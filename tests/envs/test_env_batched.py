@@ -1,6 +1,8 @@
 """The batched env: specs, member-for-member equality with ``make_env``, partial resets,
 per-member randomisation, collectors, an unstable member, bad seeds."""
 
+import gc
+
 import numpy as np
 import pytest
 import torch
@@ -196,6 +198,23 @@ def test_set_seed_and_set_member_seeds():
         env.base_env.set_member_seeds([1, 2, 3, 4])
 
 
+def test_members_outlive_the_spec_wrapper_and_close_once():
+    gc.disable()  # so that the wrapper the specs were read from is collected at a known time
+    try:
+        env = make_batched_env(CONFIG, seeds=[0, 1])
+        env.rollout(2)  # composer compiles the physics at the first reset
+        models = [member.physics.model.ptr for member in env.base_env.members]
+    finally:
+        gc.enable()
+    gc.collect()  # deleting that wrapper must not close member 0
+    env.rollout(2)
+    assert all(member.physics.model.ptr is model
+               for member, model in zip(env.base_env.members, models))
+    env.close()
+    env.close()  # a second close (e.g. from __del__) is harmless
+    assert env.is_closed
+
+
 @pytest.mark.parametrize("seeds, match", [
     ([], "non-empty"), (3, "non-empty"), ([1.5, 2.0], "integers"), ([True], "integers"),
     ([-1, 2], r"\[0, 4294967295\]"), ([2**32], r"\[0, 4294967295\]"),
@@ -204,6 +223,20 @@ def test_set_seed_and_set_member_seeds():
 def test_bad_seeds_raise_before_anything_is_built(seeds, match):
     with pytest.raises(ValueError, match=match):
         BatchedPegInHoleEnv(CONFIG, seeds=seeds)
+
+
+def test_a_non_finite_action_raises_before_any_member_steps():
+    env = make_batched_env(CONFIG, seeds=[[0, 1], [2, 3]])
+    td = env.reset()
+    action = torch.zeros(2, 2, 6)
+    action[1, 0, 2] = float("nan")
+    with pytest.raises(ValueError, match=r"member \(1, 0\) got"):
+        env.step(td.set("action", action))
+    # No member moved: the next step is the first step of an untouched batch.
+    zero = torch.zeros(2, 2, 6)
+    untouched = make_batched_env(CONFIG, seeds=[[0, 1], [2, 3]])
+    expected = untouched.step(untouched.reset().set("action", zero))["next"]
+    assert (env.step(td.set("action", zero))["next"] == expected).all()
 
 
 def test_bad_randomization_raises_before_anything_is_built():
