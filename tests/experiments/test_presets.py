@@ -1,15 +1,20 @@
 """Every experiment preset in configs/experiment/ loads, expands to its documented run count
-and — for the presets small enough to compose here — validates every run's training config."""
+and — for the presets small enough to compose here — validates every run's training config.
+The hole-search task presets (configs/env/search_*.yaml) keep the headroom they were calibrated
+for: the fixture lies beyond the chamfers' reach and the PD controller alone inserts in at most
+60% of each seed's evaluation episodes (docs/envs.md, Presets with headroom)."""
 
 from __future__ import annotations
 
 import pytest
 from omegaconf import OmegaConf
 
+from aac_rl.envs.demo import run_scripted_demo
 from aac_rl.experiments.grid import expand
 from aac_rl.experiments.plan import plan
 from aac_rl.experiments.spec import SuiteSpec
-from aac_rl.train.config import config_dir, load_config
+from aac_rl.train.config import Experiment, config_dir, load_config
+from aac_rl.train.trainer import EVAL_SEED_OFFSET
 
 RUNS = {  # as in docs/experiments.md, Presets
     "smoke": 16,
@@ -17,8 +22,10 @@ RUNS = {  # as in docs/experiments.md, Presets
     "paper_transfer": 580,
     "paper_single": 36,
     "hole_search": 15,
+    "search_pegs": 45,
 }
-COMPOSED_HERE = ("smoke", "paper_single", "hole_search")  # the others take ~1 min each
+COMPOSED_HERE = ("smoke", "paper_single", "hole_search", "search_pegs")  # others take ~1 min
+SEARCH_TASKS = {"search_single": 1, "search_dual": 2, "search_triple": 3}  # preset -> pegs
 
 
 def preset(name: str) -> SuiteSpec:
@@ -39,3 +46,36 @@ def test_preset_expands_to_its_documented_run_count(name):
 def test_every_run_of_the_preset_composes_and_validates(name, tmp_path):
     tickets = plan(preset(name), tmp_path)
     assert len(tickets) == RUNS[name] and all(t.state == "new" for t in tickets)
+
+
+def search_task(name: str, setting: str = "f05_c1") -> Experiment:
+    return Experiment.from_config(load_config("train", [f"env={name}", f"setting={setting}"]))
+
+
+def test_search_pegs_covers_the_three_search_tasks():
+    assert preset("search_pegs").tasks == tuple(SEARCH_TASKS)
+
+
+@pytest.mark.parametrize("name", sorted(SEARCH_TASKS))
+def test_search_task_hides_the_hole_beyond_the_chamfers_reach(name):
+    env = search_task(name).env
+    assert env.n_pegs == SEARCH_TASKS[name]
+    assert env.action_mode == "residual_additive"  # a residual that can move sideways
+    # The chamfer guides a peg in from chamfer + clearance / 2 off the hole axis; the noise
+    # must reach beyond it, or the controller alone inserts every time.
+    assert env.hole_noise_mm > env.chamfer_mm + env.clearance_mm / 2
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(SEARCH_TASKS))
+def test_search_task_leaves_headroom_on_every_seeds_evaluation_episodes(name):
+    """The zero residual (= the untrained zero-initialised actor) on the episodes the trainer
+    evaluates each search_pegs run on: at most 60% success for every seed, and not hopeless
+    (the controller still inserts in at least a fifth of them). About 1-2 min per task."""
+    runs = [Experiment.from_config(load_config("train", job.overrides))
+            for job in expand(preset("search_pegs"))
+            if job.algorithm == "td3" and job.condition.task == name]
+    rates = [run_scripted_demo(r.env, episodes=r.run.eval_episodes,
+                               seed=r.run.seed + EVAL_SEED_OFFSET)["success_rate"]
+             for r in runs]
+    assert len(rates) == 5 and max(rates) <= 0.6 and sum(rates) / len(rates) >= 0.2, rates

@@ -1,0 +1,16 @@
+# Single-peg hole search, a task with headroom for the Cartesian end effector (docs/envs.md,
+# "Presets with headroom (Cartesian end effector)"). The hole lies up to +-3.5 mm off its nominal
+# position in x and y (not observed), beyond the ~2.5 mm from which the chamfer guides a peg in,
+# so the PD force controller alone often rests on the top face until time-out. The action adds to
+# the controller's step (paper eq. 7, residual_additive): a policy can search sideways where the
+# controller would not. Train it with a zero-initialised actor output and fixed observation scales
+# (configs/experiment/search_pegs.yaml). Zero-residual baseline at setting f05_c1 (measured): 40,
+# 40, 35, 50, 30% (mean 39%) on the 20 evaluation episodes of seeds 0-4; 52% (31 of 60) on
+# independent episodes.
+defaults:
+  - _base
+  - _self_
+n_pegs: 1
+action_mode: residual_additive
+step_reward: -0.01
+hole_noise_mm: 3.5
