@@ -6,7 +6,8 @@
 # can search sideways where the controller would not. Train it with a zero-initialised actor
 # output and fixed observation scales (configs/experiment/search_pegs.yaml). Zero-residual
 # baseline at setting f05_c1 (measured): 45, 30, 40, 55, 20% (mean 38%) on the 20 evaluation
-# episodes of seeds 0-4; 48% (29 of 60) on independent episodes.
+# episodes of seeds 0-4; 48% of 160 independent episodes. TD3 pilot (seed 0): 85% at 8e3 frames,
+# one collapse at 1.8e4, 75-100% from 2.1e4 to 3e4.
 defaults:
   - _base
   - _self_

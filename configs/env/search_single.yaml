@@ -5,8 +5,8 @@
 # the controller's step (paper eq. 7, residual_additive): a policy can search sideways where the
 # controller would not. Train it with a zero-initialised actor output and fixed observation scales
 # (configs/experiment/search_pegs.yaml). Zero-residual baseline at setting f05_c1 (measured): 40,
-# 40, 35, 50, 30% (mean 39%) on the 20 evaluation episodes of seeds 0-4; 52% (31 of 60) on
-# independent episodes.
+# 40, 35, 50, 30% (mean 39%) on the 20 evaluation episodes of seeds 0-4; 51% of 160 independent
+# episodes. TD3 pilot (seed 0): >= 80% success in every evaluation from 8e3 to 1.5e4 frames.
 defaults:
   - _base
   - _self_

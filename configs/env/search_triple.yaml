@@ -6,7 +6,8 @@
 # policy can search sideways where the controller would not. Train it with a zero-initialised
 # actor output and fixed observation scales (configs/experiment/search_pegs.yaml). Zero-residual
 # baseline at setting f05_c1 (measured): 50, 35, 40, 40, 30% (mean 39%) on the 20 evaluation
-# episodes of seeds 0-4; 45% (27 of 60) on independent episodes.
+# episodes of seeds 0-4; 47% of 160 independent episodes. TD3 pilot (seed 0): near the baseline
+# until ~2.7e4 frames, 90-100% from 4.9e4 to 5.8e4.
 defaults:
   - _base
   - _self_

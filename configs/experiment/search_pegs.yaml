@@ -4,14 +4,17 @@
 # beyond the chamfers' reach, so the PD force controller alone inserts in 20-55% of a seed's 20
 # evaluation episodes (mean 38-39% per task). The action adds to the controller (paper eq. 7);
 # the actor starts as exactly the controller (zero output layer) and reads the observation in
-# units of order one (hole_search's scales). DDPG, TD3 and AAC (K = 5), 5 seeds.
+# units of order one (hole_search's scales). DDPG, TD3 and AAC (K = 5), 5 seeds, 1e5 frames:
+# TD3 pilots (seed 0) cleared the baseline by 20+ points at 8e3 (single, dual) and settled at
+# 90-100% by 4.9e4 frames (triple). Roughly 15-20 h on 2 cores (extrapolated, not measured);
+# 'experiment.frames=50000' first and extend later to spend less.
 #   aac-rl suite experiment=search_pegs jobs=2
 #   aac-rl plot suite_dir=suites/search_pegs
 name: search_pegs
 description: >-
   DDPG, TD3 and AAC (K = 5) on single, dual and triple pegs with the fixture up to 3.5-4.25 mm
   off its nominal position (the PD controller alone inserts in 38-39% of the evaluation
-  episodes), additive residual, zero-initialised actor output, 5 seeds.
+  episodes), additive residual, zero-initialised actor output, 5 seeds, 1e5 frames.
 algorithms:
   ddpg: [algo=ddpg]
   td3: [algo=td3]
@@ -19,7 +22,7 @@ algorithms:
 tasks: [search_single, search_dual, search_triple]
 settings: [f05_c1]
 seeds: [0, 1, 2, 3, 4]
-frames: 50000
+frames: 100000
 overrides:
   - algo.observation_scale=[2,2,20,5,5,5,5,5,10,0.2,0.2,0.2]
   - algo.actor_last_layer_init=0

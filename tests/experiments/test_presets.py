@@ -71,7 +71,7 @@ def test_search_task_hides_the_hole_beyond_the_chamfers_reach(name):
 def test_search_task_leaves_headroom_on_every_seeds_evaluation_episodes(name):
     """The zero residual (= the untrained zero-initialised actor) on the episodes the trainer
     evaluates each search_pegs run on: at most 60% success for every seed, and not hopeless
-    (the controller still inserts in at least a fifth of them). About 1-2 min per task."""
+    (the controller still inserts in at least a fifth of them). ~30 s per task on 2 cores."""
     runs = [Experiment.from_config(load_config("train", job.overrides))
             for job in expand(preset("search_pegs"))
             if job.algorithm == "td3" and job.condition.task == name]
