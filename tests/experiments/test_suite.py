@@ -168,10 +168,19 @@ def test_ray_backend_without_ray_says_how_to_get_it(tmp_path, capsys):
     assert not any(tmp_path.iterdir())  # failed before any work
 
 
-def test_ray_backend_runs_populations_and_sources_before_their_transfers(tmp_path, capsys):
+def test_ray_backend_runs_populations_and_sources_before_their_transfers(
+    tmp_path, capsys, monkeypatch
+):
     """On a real local Ray runtime (2 CPUs, started and shut down by the suite); runs only
     where Ray is installed (an optional dependency; CI installs it)."""
     ray = pytest.importorskip("ray")
+    # Ray's dashboard names the cloud provider at start-up from ~/ray_bootstrap_config.yaml
+    # and, when that file is missing, by probing cloud metadata services (169.254.169.254).
+    # A home with an empty bootstrap config keeps the runtime off the network.
+    home = tmp_path / "home"
+    home.mkdir()
+    (home / "ray_bootstrap_config.yaml").write_text("{}\n")
+    monkeypatch.setenv("HOME", str(home))
     suite, results = tmp_path / "ray", tmp_path / "results"
     assert main(["suite", f"output_dir={suite}", f"results_dir={results}", "backend=ray",
                  "jobs=2"]) == 0
