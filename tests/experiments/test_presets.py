@@ -9,13 +9,11 @@ from __future__ import annotations
 import pytest
 from omegaconf import OmegaConf
 
-from aac_rl.envs import ScriptedInsertion, make_batched_env
 from aac_rl.experiments.grid import expand
 from aac_rl.experiments.plan import plan
 from aac_rl.experiments.spec import SuiteSpec
+from aac_rl.train.baseline import scripted_baseline
 from aac_rl.train.config import Experiment, config_dir, load_config
-from aac_rl.train.evaluation import episode_seeds, evaluate_batched
-from aac_rl.train.trainer import EVAL_SEED_OFFSET
 
 RUNS = {  # as in docs/experiments.md, Presets
     "smoke": 16,
@@ -77,11 +75,5 @@ def test_search_task_leaves_headroom_on_every_seeds_evaluation_episodes(name):
     runs = [Experiment.from_config(load_config("train", job.overrides))
             for job in expand(preset("search_pegs"))
             if job.algorithm == "td3" and job.condition.task == name]
-    first = runs[0]
-    eval_seeds = [r.run.seed + EVAL_SEED_OFFSET for r in runs]
-    env = make_batched_env(first.env, randomization=first.randomization,
-                           seeds=episode_seeds(eval_seeds, first.run.eval_episodes))
-    results = evaluate_batched(env, ScriptedInsertion(first.env), seeds=eval_seeds,
-                               max_steps=first.env.episode_steps)
-    rates = [result.success_rate for result in results]
+    rates = [result.success_rate for result in scripted_baseline(runs)]
     assert len(rates) == 5 and sum(rates) / len(rates) <= 0.6 and min(rates) >= 0.2, rates
