@@ -1,0 +1,63 @@
+# The paper's study (Figs. 3-8) on tasks with headroom. Learning curves (Figs. 3-5: DDPG, TD3,
+# AAC K = 2/3/5/10; adInfoHRL O = 2/4/6) on the hole-search presets for one, two and three pegs
+# (configs/env/search_*.yaml; at f05_c1 the PD controller alone inserts in 56-60% of the runs'
+# evaluation episodes, docs/envs.md) at the paper's three contact settings, 5 seeds, 1e5 frames,
+# evaluated every 1e3 frames on 20 fixed episodes. Beside the paper's variants, the two readings
+# the first study left open: AAC with snapshots of the target critic (the authors' code;
+# `aac_k5` snapshots the online critic, the paper's text) and adInfoHRL as its official code
+# ran (algo=adinfohrl_authors_code, docs/hrl.md): 11 algorithms x 3 tasks x 3 settings x 5 seeds
+# = 495 runs. Transfers (Figs. 6-8): policies trained at f05_c1 tested and re-trained (5e4
+# frames) at clearance 0.5 mm, at friction 1.0 and on more pegs, beside from-scratch runs, for
+# DDPG, TD3, AAC K = 5 (both snapshot sources) and adInfoHRL O = 4: 500 more. The seeds of
+# each (algorithm, task, setting) train as one population. Every actor's output layer starts
+# at zero (the untrained policy is the controller, the baseline all curves start from) --
+# adinfohrl_o4_authors' option heads too, in place of the official U(+-3e-3); its critic and
+# option network keep U(+-3e-3).
+# The controller alone on the runs' evaluation episodes (pooled over the 5 seeds; measured with
+# `python benchmarks/eval_baseline.py --experiment study`): single 58 / 51 / 58%, dual
+# 56 / 48 / 54%, triple 60 / 50 / 57% at f05_c1 / f05_c05 / f10_c1 -- every panel has headroom.
+# Not yet run, and the paper protocol (400-300 networks) does not fit this repository's results
+# folder: a transfer source keeps its agent (6-15 MB at 400-300, ~0.3-0.7 MB at 64-64; 60
+# sources), so declare the protocol (e.g. add algo.hidden_sizes=[64,64] to `overrides` below)
+# before running. Order: the f05_c1 curves first ('experiment.settings=[f05_c1]'
+# 'experiment.transfers=[]', 165 runs), then the transfers, then the other two settings.
+#   aac-rl suite experiment=study 'experiment.settings=[f05_c1]' 'experiment.transfers=[]' jobs=2
+#   aac-rl plot suite_dir=results/study
+name: study
+description: >-
+  Paper Figs. 3-7 on tasks with headroom: DDPG, TD3, AAC (K = 2, 3, 5, 10; K = 5 also with
+  target-critic snapshots) and adInfoHRL (O = 2, 4, 6; O = 4 also as its official code ran) on
+  the hole-search single, dual and triple tasks at the paper's three contact settings, and
+  their transfers (clearance 0.5 mm, friction 1.0, more pegs); 5 seeds, 1e5 frames, transfers
+  5e4.
+algorithms:
+  ddpg: [algo=ddpg]
+  td3: [algo=td3]
+  aac_k2: [algo=aac, algo.num_snapshots=2]
+  aac_k3: [algo=aac, algo.num_snapshots=3]
+  aac_k5: [algo=aac, algo.num_snapshots=5]
+  aac_k10: [algo=aac, algo.num_snapshots=10]
+  aac_k5_target: [algo=aac, algo.num_snapshots=5, algo.snapshot_source=target]
+  adinfohrl_o2: [algo=adinfohrl, algo.num_options=2]
+  adinfohrl_o4: [algo=adinfohrl, algo.num_options=4]
+  adinfohrl_o6: [algo=adinfohrl, algo.num_options=6]
+  adinfohrl_o4_authors: [algo=adinfohrl_authors_code, algo.num_options=4]
+tasks: [search_single, search_dual, search_triple]
+settings: [f05_c1, f05_c05, f10_c1]
+seeds: [0, 1, 2, 3, 4]
+frames: 100000
+transfer_frames: 50000
+transfers:
+  # Figs. 6(b,c) and 7(b,c): dual and triple, trained at f05_c1.
+  - {name: dual_clearance, figure: dual, algorithms: &transferred [ddpg, td3, aac_k5, aac_k5_target, adinfohrl_o4], source: {task: search_dual, setting: f05_c1}, target: {task: search_dual, setting: f05_c05}}
+  - {name: dual_friction, figure: dual, algorithms: *transferred, source: {task: search_dual, setting: f05_c1}, target: {task: search_dual, setting: f10_c1}}
+  - {name: triple_clearance, figure: triple, algorithms: *transferred, source: {task: search_triple, setting: f05_c1}, target: {task: search_triple, setting: f05_c05}}
+  - {name: triple_friction, figure: triple, algorithms: *transferred, source: {task: search_triple, setting: f05_c1}, target: {task: search_triple, setting: f10_c1}}
+  # Fig. 8: more pegs, same contact setting.
+  - {name: single_to_dual, figure: pegs, algorithms: *transferred, source: {task: search_single, setting: f05_c1}, target: {task: search_dual, setting: f05_c1}}
+  - {name: dual_to_triple, figure: pegs, algorithms: *transferred, source: {task: search_dual, setting: f05_c1}, target: {task: search_triple, setting: f05_c1}}
+  - {name: single_to_triple, figure: pegs, algorithms: *transferred, source: {task: search_single, setting: f05_c1}, target: {task: search_triple, setting: f05_c1}}
+overrides:
+  - algo.observation_scale=[2,2,20,5,5,5,5,5,10,0.2,0.2,0.2]
+  - algo.actor_last_layer_init=0
+  - eval_episodes=20
