@@ -86,26 +86,15 @@ def test_smoke_suite_then_plot_then_nothing_to_redo(tmp_path, capsys):
                           ).init_from == str(results / "train/td3/single_f05_c1/seed1")
 
 
-def test_interrupted_run_resumes_to_the_uninterrupted_result(tmp_path, monkeypatch):
-    import aac_rl.train.trainer as trainer
+def test_interrupted_run_resumes_to_the_uninterrupted_result(tmp_path, killed_at_evaluation):
 
     spec = smoke_spec()
     whole = plan(spec, tmp_path / "whole")[0]
     assert run_job(whole).status == "done"
 
     cut = plan(spec, tmp_path / "cut")[0]
-    real_evaluate, calls = trainer.evaluate_batched, []
-
-    def evaluate_then_die(*args, **kwargs):  # at 300 frames: its last checkpoint is at 200
-        calls.append(1)
-        if len(calls) == 3:
-            raise KeyboardInterrupt
-        return real_evaluate(*args, **kwargs)
-
-    monkeypatch.setattr(trainer, "evaluate_batched", evaluate_then_die)
-    with pytest.raises(KeyboardInterrupt):
+    with killed_at_evaluation(3):  # at 300 frames: its last checkpoint is at 200
         run_job(cut)
-    monkeypatch.setattr(trainer, "evaluate_batched", real_evaluate)
     resumed = plan(spec, tmp_path / "cut")[0]
     assert resumed.state == "resume"
     assert run_job(resumed).status == "done"
@@ -245,8 +234,7 @@ def test_runs_differing_only_in_seed_train_as_populations(tmp_path):
     assert len(split) == len(tickets)
 
 
-def test_a_killed_population_of_a_suite_resumes_exactly(tmp_path, monkeypatch):
-    import aac_rl.train.trainer as trainer
+def test_a_killed_population_of_a_suite_resumes_exactly(tmp_path, killed_at_evaluation):
     from aac_rl.experiments.worker import run_unit
 
     spec = smoke_spec()
@@ -258,18 +246,8 @@ def test_a_killed_population_of_a_suite_resumes_exactly(tmp_path, monkeypatch):
     whole = first_population(tmp_path / "whole")
     assert [o.status for o in run_unit(whole)] == ["done", "done"]
     cut = first_population(tmp_path / "cut")
-    real_evaluate, calls = trainer.evaluate_batched, []
-
-    def evaluate_then_die(*args, **kwargs):  # at 300 frames: its last checkpoint is at 200
-        calls.append(1)
-        if len(calls) == 3:
-            raise KeyboardInterrupt
-        return real_evaluate(*args, **kwargs)
-
-    monkeypatch.setattr(trainer, "evaluate_batched", evaluate_then_die)
-    with pytest.raises(KeyboardInterrupt):
+    with killed_at_evaluation(3):  # at 300 frames: its last checkpoint is at 200
         run_unit(cut)
-    monkeypatch.setattr(trainer, "evaluate_batched", real_evaluate)
     resumed = first_population(tmp_path / "cut")
     assert resumed.state == "resume" and resumed.ids == whole.ids
     assert [o.status for o in run_unit(resumed)] == ["done", "done"]

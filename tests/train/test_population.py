@@ -59,23 +59,13 @@ def test_each_member_writes_a_single_runs_folder(tiny_overrides, tmp_path):
 
 @pytest.mark.parametrize("algo", ["ddpg", "aac"])
 def test_a_killed_and_resumed_population_equals_an_uninterrupted_one(
-    algo, tiny_overrides, tmp_path, monkeypatch
+    algo, tiny_overrides, tmp_path, killed_at_evaluation
 ):
     settings = (f"algo={algo}", "seeds=[0,3]", "total_frames=300", "eval_every=150")
     whole = _run(tiny_overrides(*settings, run="whole"))
 
-    real_evaluate, calls = trainer.evaluate_batched, []
-
-    def evaluate_then_die(*args, **kwargs):  # killed at the second evaluation (last segment)
-        calls.append(1)
-        if len(calls) == 2:
-            raise KeyboardInterrupt
-        return real_evaluate(*args, **kwargs)
-
-    monkeypatch.setattr(trainer, "evaluate_batched", evaluate_then_die)
-    with pytest.raises(KeyboardInterrupt):
+    with killed_at_evaluation(2):  # the second evaluation: in the last segment
         _run(tiny_overrides(*settings, run="cut"))
-    monkeypatch.setattr(trainer, "evaluate_batched", real_evaluate)
     resumed = _run(tiny_overrides(*settings, run="cut"), resume=True)
     for member in ("seed0", "seed3"):
         assert _evals(tmp_path / "cut" / member) == _evals(tmp_path / "whole" / member)
