@@ -1,6 +1,6 @@
 """``aac-rl``: the command line of the package.
 
-    aac-rl demo     [env overrides] [episodes=N] [video=PATH]   scripted insertion baseline
+    aac-rl demo     [env overrides] [episodes=N] [video=PATH] [camera=NAME]   scripted baseline
     aac-rl plot-ft  [path=PNG]                                   paper Fig. 2 (F/T traces)
     aac-rl train    [overrides]                                  one training run (Hydra config)
     aac-rl evaluate checkpoint=RUN [overrides]                   test a trained policy
@@ -102,6 +102,7 @@ def demo_command(overrides: Sequence[str], *, print_only: bool = False) -> int:
         episodes=cfg.episodes,
         seed=cfg.seed,
         video_path=cfg.video,
+        camera=cfg.camera,
     )
     print(json.dumps(result, indent=2))
     return 0

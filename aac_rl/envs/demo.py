@@ -16,16 +16,23 @@ from aac_rl.envs.scripted import ScriptedInsertion
 
 
 def run_scripted_demo(config: PegInHoleConfig, episodes: int, seed: int,
-                      video_path: str | None = None) -> dict[str, Any]:
+                      video_path: str | None = None, camera: str = "front") -> dict[str, Any]:
     """Run :class:`ScriptedInsertion` for ``episodes`` episodes.
 
     Returns ``success_rate``, ``mean_return``, ``mean_steps`` and ``peak_force`` (mean over
     episodes of the episode's largest contact force, N). With ``video_path``, the first
-    episode is rendered through EGL (``front`` camera, 240x320) and written as an mp4.
+    episode is rendered through EGL (``camera``, 240x320) and written as an mp4: ``front`` and
+    ``close`` look at the fixture, the arm adds ``robot/cell`` (the whole IRB 4600 in its cell).
     """
     if episodes < 1:
         raise ValueError(f"episodes={episodes} is outside its allowed range [1, inf)")
     env = make_env(config, seed=seed)
+    model = env.base_env.composer_env.physics.model
+    cameras = [model.id2name(i, "camera") for i in range(model.ncam)]
+    if camera not in cameras:
+        env.close()
+        raise ValueError(f"camera={camera!r} is invalid for robot={config.robot!r}; "
+                         f"allowed: {cameras}")
     policy = ScriptedInsertion(config)
     frames: list[np.ndarray] = []
     successes, returns, steps, peaks = [], [], [], []
@@ -33,10 +40,11 @@ def run_scripted_demo(config: PegInHoleConfig, episodes: int, seed: int,
         for episode in range(episodes):
             record = video_path is not None and episode == 0
             if record:
-                frames.append(env.render())
+                frames.append(env.base_env.render(camera_id=camera))
             rollout = env.rollout(
                 config.episode_steps, policy=policy,
-                callback=(lambda env, td: frames.append(env.render())) if record else None)
+                callback=(lambda env, td: frames.append(env.base_env.render(camera_id=camera)))
+                if record else None)
             successes.append(bool(rollout["next", "success"][-1]))
             returns.append(float(rollout["next", "reward"].sum()))
             steps.append(rollout.shape[0])

@@ -19,6 +19,18 @@ def test_run_scripted_demo_writes_video(tmp_path):
     assert len(frames) >= result["mean_steps"] / 2 and frames[0].shape == (240, 320, 3)
 
 
+def test_the_arm_video_shows_the_cell_camera_and_a_wrong_camera_is_named(tmp_path):
+    config = PegInHoleConfig(robot="irb4600", action_mode="impedance", episode_steps=5)
+    videos = {camera: tmp_path / f"{camera.replace('/', '_')}.mp4"
+              for camera in ("front", "robot/cell")}
+    for camera, video in videos.items():
+        run_scripted_demo(config, episodes=1, seed=0, video_path=str(video), camera=camera)
+    front, cell = (imageio.mimread(video)[0] for video in videos.values())
+    assert front.shape == cell.shape == (240, 320, 3) and (front != cell).mean() > 0.5
+    with pytest.raises(ValueError, match=r"camera='robot/cell' is invalid for robot='cartesian'"):
+        run_scripted_demo(PegInHoleConfig(), episodes=1, seed=0, camera="robot/cell")
+
+
 def test_plot_ft_traces(tmp_path):
     path = plot_ft_traces(str(tmp_path / "fig2.png"), clearances_mm=(0.5, 1.5),
                           frictions=(0.5, 1.0))
