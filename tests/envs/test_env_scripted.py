@@ -11,13 +11,7 @@ from aac_rl.envs import PAPER_SETTINGS, PegInHoleConfig, ScriptedInsertion, make
 @pytest.mark.parametrize("setting", sorted(PAPER_SETTINGS))
 @pytest.mark.parametrize("n_pegs", [1, 2, 3])
 def test_scripted_insertion_succeeds(n_pegs, setting):
-    config = PegInHoleConfig.from_setting(setting, n_pegs=n_pegs)
-    env = make_env(config, seed=n_pegs)
-    policy = ScriptedInsertion(config)
-    for _ in range(3):
-        td = env.rollout(config.episode_steps, policy=policy)
-        assert td["next", "success"][-1], (n_pegs, setting, td["next", "observation"][-1])
-        assert td["next", "max_force"].max() < config.force_limit_xy_n
+    _assert_scripted_inserts(PegInHoleConfig.from_setting(setting, n_pegs=n_pegs), episodes=3)
 
 
 def test_scripted_policy_is_batched_and_bounded():
@@ -36,14 +30,8 @@ def test_scripted_policy_is_batched_and_bounded():
 def test_scripted_insertion_on_the_arm(n_pegs, setting, action_mode):
     """Force-guided insertion through the arm's impedance controller (the zero residual in the
     residual modes); the 40-episode measurement is benchmarks/scripted_success.py."""
-    config = PegInHoleConfig.from_setting(setting, n_pegs=n_pegs, robot="irb4600",
-                                          action_mode=action_mode)
-    env = make_env(config, seed=n_pegs)
-    policy = ScriptedInsertion(config)
-    for _ in range(2):
-        td = env.rollout(config.episode_steps, policy=policy)
-        assert td["next", "success"][-1], (n_pegs, setting, td["next", "observation"][-1])
-        assert td["next", "max_force"].max() < config.force_limit_xy_n
+    _assert_scripted_inserts(PegInHoleConfig.from_setting(
+        setting, n_pegs=n_pegs, robot="irb4600", action_mode=action_mode), episodes=2)
 
 
 @pytest.mark.slow
@@ -57,3 +45,13 @@ def test_scripted_insertion_on_the_arm_nine_settings(n_pegs, setting):
     successes = [bool(env.rollout(config.episode_steps, policy=policy)["next", "success"][-1])
                  for _ in range(20)]
     assert sum(successes) >= 19, successes
+
+
+def _assert_scripted_inserts(config: PegInHoleConfig, episodes: int) -> None:
+    """The scripted policy inserts in every one of ``episodes`` episodes, below the force bound."""
+    env = make_env(config, seed=config.n_pegs)
+    policy = ScriptedInsertion(config)
+    for _ in range(episodes):
+        td = env.rollout(config.episode_steps, policy=policy)
+        assert td["next", "success"][-1], (config, td["next", "observation"][-1])
+        assert td["next", "max_force"].max() < config.force_limit_xy_n
