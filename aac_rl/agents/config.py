@@ -17,7 +17,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Literal, get_args
+from typing import Any, ClassVar, Literal, get_args
 
 from aac_rl.objectives.aac import SnapshotReduction, SnapshotSource
 from aac_rl.validation import (
@@ -51,6 +51,9 @@ _DEFAULT_POLICY_DELAY: dict[str, int] = {"ddpg": 1, "td3": 2, "aac": 2}
 @dataclass
 class ActorCriticConfig:
     """Hyperparameters of one DDPG / TD3 / AAC agent."""
+
+    trains_populations: ClassVar[bool] = True
+    """Many seeds of it train as one population (networks stacked along a run dimension)."""
 
     algo: Algo
     """``"ddpg"`` (TorchRL's DDPGLoss), ``"td3"`` (TD3Loss) or ``"aac"`` (AACLoss)."""

@@ -3,7 +3,7 @@
 After planning, the unfinished training runs of a suite are grouped: runs of the same kind
 (train, re-train, from scratch) and state (new or resumed) whose configs are equal except for
 the seed, the run folder and the ``init_from`` source form one :class:`Population` (at most
-``population_size`` members), trained in one process by
+``population_size`` members; one for an algorithm that does not train populations, adInfoHRL), trained in one process by
 :func:`~aac_rl.train.trainer.train_population`. Each member still writes its own run folder,
 so planning, skipping, resuming, plots and the transfers built on a member see single runs.
 
@@ -19,9 +19,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
 from aac_rl.experiments.plan import Ticket
+from aac_rl.train.config import algorithm_config_from_dict
 
 _MEMBER_KEYS = ("seed", "output_dir", "init_from", "progress")
 """Config keys in which the members of one population may differ."""
@@ -88,9 +89,11 @@ def group_populations(tickets: Sequence[Ticket], population_size: int) -> list[U
         if ticket.job.kind == "test" or population_size == 1:
             units.append(ticket)
             continue
-        key = (ticket.job.kind, ticket.state, _shared_config(ticket))
+        config = OmegaConf.create(ticket.config_yaml)
+        size = population_size if algorithm_config_from_dict(config.algo).trains_populations else 1
+        key = (ticket.job.kind, ticket.state, _shared_config(config))
         group = groups.get(key)
-        if group is None or len(group) == population_size:
+        if group is None or len(group) == size:
             group = groups[key] = []
             units.append(group)
         group.append(ticket)
@@ -98,8 +101,7 @@ def group_populations(tickets: Sequence[Ticket], population_size: int) -> list[U
     return _sources_first(grouped)
 
 
-def _shared_config(ticket: Ticket) -> str:
-    config = OmegaConf.create(ticket.config_yaml)
+def _shared_config(config: DictConfig) -> str:
     for key in _MEMBER_KEYS:
         config.pop(key, None)
     return OmegaConf.to_yaml(config, sort_keys=True)

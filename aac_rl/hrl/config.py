@@ -12,7 +12,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any, Literal, get_args
+from typing import Any, ClassVar, Literal, get_args
 
 from aac_rl.validation import (
     check_choice,
@@ -58,6 +58,10 @@ _NON_NEGATIVE_FLOAT_FIELDS: tuple[str, ...] = (
 @dataclass
 class AdInfoHRLConfig:
     """adInfoHRL (Osa, Tangkaratt & Sugiyama, ICLR 2019) on top of TD3."""
+
+    trains_populations: ClassVar[bool] = False
+    """One seed per process: its option actor carries an option and a hold counter between
+    steps and is not stacked over runs."""
 
     algo: Literal["adinfohrl"] = "adinfohrl"
     """Fixed tag read by the trainer's ``algo`` config group."""

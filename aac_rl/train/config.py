@@ -145,10 +145,10 @@ class Experiment:
     logger: LoggerConfig = field(default_factory=LoggerConfig)
 
     def __post_init__(self) -> None:
-        if isinstance(self.algo, AdInfoHRLConfig) and self.run.seeds and len(self.run.seeds) > 1:
+        if not self.algo.trains_populations and self.run.seeds and len(self.run.seeds) > 1:
             raise ValueError(
-                f"seeds={self.run.seeds}: algo=adinfohrl trains one seed per process (its option "
-                "actor is not stacked over runs); give one seed, or run a suite"
+                f"seeds={self.run.seeds}: algo={self.algo.algo} trains one seed per process (its "
+                "option actor is not stacked over runs); give one seed, or run a suite"
             )
 
     @classmethod

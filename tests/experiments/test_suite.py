@@ -4,6 +4,7 @@ import dataclasses
 import importlib.util
 import json
 import shutil
+from pathlib import Path
 
 import pytest
 from omegaconf import OmegaConf
@@ -232,6 +233,22 @@ def test_runs_differing_only_in_seed_train_as_populations(tmp_path):
     assert all(isinstance(u, type(tickets[0])) for u in group_populations(tickets, 1))
     split = group_populations(tickets, population_size=1)
     assert len(split) == len(tickets)
+
+
+def test_adinfohrl_seeds_of_a_suite_train_one_per_process(tmp_path):
+    """adInfoHRL is not stacked over runs: a suite keeps each of its seeds alone (grouping
+    them made every adInfoHRL run of a suite fail) and the run trains."""
+    from aac_rl.experiments.worker import run_unit
+
+    data = OmegaConf.to_container(load_config("suite").experiment)
+    data.update(algorithms={"td3": ["algo=td3"], "hrl": ["algo=adinfohrl"]}, transfers=[],
+                frames=100)
+    units = group_populations(plan(SuiteSpec.from_dict(data), tmp_path), population_size=10)
+    assert sorted((u.tickets[0].job.algorithm, len(u.tickets)) for u in units) == [
+        ("hrl", 1), ("hrl", 1), ("td3", 2)]
+    hrl = next(u for u in units if u.tickets[0].job.algorithm == "hrl")
+    assert [o.status for o in run_unit(hrl)] == ["done"]
+    assert (Path(hrl.tickets[0].path) / "summary.json").is_file()
 
 
 def test_a_killed_population_of_a_suite_resumes_exactly(tmp_path, killed_at_evaluation):
