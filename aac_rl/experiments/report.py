@@ -17,11 +17,12 @@ from pathlib import Path
 from typing import Any
 
 from aac_rl.envs import PAPER_SETTINGS
+from aac_rl.experiments.claims import claims_section, judge
 from aac_rl.experiments.grid import Job, expand
 from aac_rl.experiments.manifest import read_manifest
 from aac_rl.experiments.plots import Panel, Series, plot_panels
 from aac_rl.experiments.results import load_curves, load_tests
-from aac_rl.experiments.spec import Condition
+from aac_rl.experiments.spec import ClaimSpec, Condition, SuiteSpec
 from aac_rl.experiments.stats import performance_profiles
 from aac_rl.experiments.tables import (
     RETURN,
@@ -144,6 +145,11 @@ def make_report(config: ReportConfig) -> list[Path]:
         figures += _figures(panels, config.metrics, out, f"transfer_{figure}",
                             f"transfer: {figure}")
 
+    if spec.claims:
+        lines.extend(claims_section(
+            [judge(c, c.strata(spec.tasks, [t.name for t in spec.transfers]),
+                   _claim_loader(c, spec, jobs, suite_dir, config), config.table)
+             for c in spec.claims], config.table))
     lines += ["## Figures\n", *(f"![{p.stem}]({p.name})\n" for p in figures)]
     out.mkdir(parents=True, exist_ok=True)
     table_path = out / REPORT_NAME
@@ -217,6 +223,35 @@ def _panel(title: str, groups: Sequence[_Group], suite_dir: Path, config: Report
         series.append(Series(g.label, curves, g.algorithm, kind=g.kind, span=span))
         rows.append(table_row(g.label, curves, config.table, efficiency=g.kind != "test"))
     return Panel(title, series), rows
+
+
+def _claim_loader(claim: ClaimSpec, spec: SuiteSpec, jobs: Sequence[Job], suite_dir: Path,
+                  config: ReportConfig):
+    """``load(algorithm, stratum)`` for :func:`~aac_rl.experiments.claims.judge`: the success
+    curves of the algorithm's runs on a task's settings (or a transfer's target), only where
+    every seed of every one of them has finished."""
+    transfers = {t.name: t for t in spec.transfers}
+
+    def load(algorithm: str, stratum: str):
+        if claim.mode == "train":
+            conditions = [(Condition(stratum, s), None) for s in claim.settings or spec.settings]
+        else:
+            transfer = transfers[stratum]
+            conditions = [(transfer.target, None if claim.mode == "scratch" else stratum)]
+        out = []
+        for condition, transfer_name in conditions:
+            selected = [j for j in jobs if (j.kind, j.algorithm, j.condition, j.transfer)
+                        == (claim.mode, algorithm, condition, transfer_name)]
+            if not selected:
+                return None
+            curves = (load_tests(suite_dir, selected, (SUCCESS,)) if claim.mode == "test" else
+                      load_curves(suite_dir, selected, (SUCCESS,), max_frames=config.max_frames))
+            if curves is None or curves.finished < len(selected):
+                return None
+            out.append(curves)
+        return out
+
+    return load
 
 
 def _condition_title(condition: Condition) -> str:

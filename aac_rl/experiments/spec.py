@@ -76,6 +76,99 @@ class TransferSpec:
         return cls(name=name, source=source, target=target, figure=figure, algorithms=algorithms)
 
 
+CLAIM_SCORES = ("auc", "final", "retention")
+"""Per-seed scores a claim compares (:mod:`aac_rl.experiments.claims`): ``auc`` = the mean
+success rate over all evaluations (sample efficiency: area under the curve), ``final`` = over
+the last ones, ``retention`` = final minus the best window before (stability: 0 keeps what it
+learnt)."""
+CLAIM_MODES = ("train", "test", "retrain", "scratch")
+
+
+@dataclass(frozen=True)
+class ClaimSpec:
+    """A claim of the paper the suite can decide: the ``better`` algorithms score higher than
+    the ``than`` ones, judged separately on each task (learning curves, pooled over
+    ``settings``) or on each transfer's target (``mode`` test / retrain / scratch)."""
+
+    name: str
+    text: str
+    """The claim in words, with where the paper makes it."""
+    better: tuple[str, ...]
+    than: tuple[str, ...]
+    score: str
+    mode: str = "train"
+    tasks: tuple[str, ...] = ()
+    """Learning-curve tasks to judge on (``mode: train``); empty = all of the suite's."""
+    settings: tuple[str, ...] = ()
+    """Settings pooled within each task (``mode: train``); empty = all of the suite's."""
+    transfers: tuple[str, ...] = ()
+    """Transfers whose targets to judge on (the other modes); empty = all of the suite's."""
+    trend: bool = False
+    """The claim is that the advantage *grows* from the first task (transfer) listed to the
+    last, e.g. "increasingly so from one to three pegs"."""
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], where: str, suite: Mapping[str, Any]
+                  ) -> ClaimSpec:
+        """Validated against the suite's ``algorithms``, ``tasks``, ``settings`` and
+        ``transfers`` (``suite``: label -> the names the suite has)."""
+        _require_keys(data, {"name", "text", "better", "than", "score"}, where,
+                      optional={"mode", "tasks", "settings", "transfers", "trend"})
+
+        def names(key: str, allowed: Sequence[str], required: bool = False) -> tuple[str, ...]:
+            items = tuple(_name(v, f"{where}.{key}")
+                          for v in _sequence(data.get(key, ()), f"{where}.{key}"))
+            if required and not items:
+                raise ValueError(f"{where}.{key} must name at least one of {list(allowed)}")
+            unknown = [v for v in items if v not in allowed]
+            if unknown:
+                raise ValueError(f"{where}.{key}: {unknown} not in the suite's {list(allowed)}")
+            return items
+
+        better = names("better", suite["algorithms"], required=True)
+        than = names("than", suite["algorithms"], required=True)
+        if set(better) & set(than):
+            raise ValueError(f"{where}: {sorted(set(better) & set(than))} both in better and "
+                             "than; a claim compares two disjoint groups")
+        score, mode = data["score"], data.get("mode", "train")
+        if score not in CLAIM_SCORES:
+            raise ValueError(f"{where}.score={score!r} is invalid; allowed: {CLAIM_SCORES}")
+        if mode not in CLAIM_MODES:
+            raise ValueError(f"{where}.mode={mode!r} is invalid; allowed: {CLAIM_MODES}")
+        if mode == "test" and score != "final":
+            raise ValueError(f"{where}.score={score!r} with mode test: a test is one "
+                             "evaluation; allowed: final")
+        curves = mode == "train"
+        if curves and data.get("transfers"):
+            raise ValueError(f"{where}.transfers is for the transfer modes; mode is train")
+        if not curves and (data.get("tasks") or data.get("settings")):
+            raise ValueError(f"{where}.tasks/settings are for mode train; mode is {mode}")
+        if curves and not suite["tasks"]:
+            raise ValueError(f"{where}: mode train, but the suite has no learning curves")
+        if not curves and not suite["transfers"]:
+            raise ValueError(f"{where}: mode {mode}, but the suite has no transfers")
+        trend = data.get("trend", False)
+        if not isinstance(trend, bool):
+            raise ValueError(f"{where}.trend={trend!r} is invalid; allowed: true or false")
+        claim = cls(
+            name=_name(data["name"], f"{where}.name"), text=str(data["text"]), better=better,
+            than=than, score=score, mode=mode, tasks=names("tasks", suite["tasks"]),
+            settings=names("settings", suite["settings"]),
+            transfers=names("transfers", suite["transfers"]), trend=trend)
+        strata = claim.strata(suite["tasks"], suite["transfers"])
+        if trend and len(strata) < 2:
+            raise ValueError(f"{where}.trend: a trend needs at least two "
+                             f"{'tasks' if curves else 'transfers'}, got {list(strata)}")
+        return claim
+
+    def strata(self, tasks: Sequence[str], transfers: Sequence[str]) -> tuple[str, ...]:
+        """What the claim is judged on one by one: tasks, or transfers (the suite's, in its
+        order, unless the claim lists its own)."""
+        if self.mode == "train":
+            return self.tasks or tuple(tasks)
+        return self.transfers or tuple(transfers)
+
+
 @dataclass(frozen=True)
 class SuiteSpec:
     """A validated experiment preset."""
@@ -97,6 +190,8 @@ class SuiteSpec:
     overrides: tuple[str, ...] = ()
     """Overrides applied to every run after the algorithm's (e.g. smaller networks)."""
     description: str = ""
+    claims: tuple[ClaimSpec, ...] = ()
+    """The paper's claims that ``aac-rl plot`` gives a verdict on."""
 
     @property
     def curves(self) -> tuple[Condition, ...]:
@@ -111,7 +206,7 @@ class SuiteSpec:
             {"name", "algorithms", "seeds", "frames"},
             where,
             optional={"tasks", "settings", "transfers", "transfer_frames", "overrides",
-                      "description"},
+                      "description", "claims"},
         )
         algorithms = data["algorithms"]
         if not isinstance(algorithms, Mapping) or not algorithms:
@@ -149,6 +244,15 @@ class SuiteSpec:
         if not tasks and not transfers:
             raise ValueError(f"{where}: neither learning curves (tasks x settings) nor transfers; "
                              "the suite would run nothing")
+        suite = {"algorithms": tuple(algorithms), "tasks": tasks, "settings": settings,
+                 "transfers": tuple(names)}
+        claims = tuple(
+            ClaimSpec.from_dict(c, f"{where}.claims[{i}]", suite)
+            for i, c in enumerate(_sequence(data.get("claims", ()), f"{where}.claims"))
+        )
+        claim_names = [c.name for c in claims]
+        if len(set(claim_names)) != len(claim_names):
+            raise ValueError(f"{where}.claims: names must be unique, got {claim_names}")
         return cls(
             name=_name(data["name"], f"{where}.name"),
             algorithms=algorithms,
@@ -162,6 +266,7 @@ class SuiteSpec:
             overrides=_overrides(data.get("overrides", ()), f"{where}.overrides",
                                  reserved=GRID_KEYS | {"algo"}),
             description=str(data.get("description", "")),
+            claims=claims,
         )
 
 

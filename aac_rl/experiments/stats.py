@@ -104,6 +104,35 @@ def improvement_estimate(
     return Estimate(float(points["pair"][0]), float(low), float(high))
 
 
+def improvement_change_estimate(
+    first: tuple[np.ndarray, np.ndarray],
+    last: tuple[np.ndarray, np.ndarray],
+    *,
+    resamples: int = 2000,
+    confidence: float = 0.95,
+    seed: int = 0,
+) -> Estimate:
+    """How much P(X > Y) grows from one set of tasks to another: P on ``last`` minus P on
+    ``first`` (each an ``(X, Y)`` pair of ``(runs, tasks)`` scores), with its confidence
+    interval, all four resampled independently within their tasks."""
+    pairs = [tuple(_runs_by_tasks(s, name) for s, name in zip(pair, ("X", "Y"), strict=True))
+             for pair in (first, last)]
+    for x, y in pairs:
+        probability_of_improvement(x, y)  # checks the tasks match
+    _check_bootstrap(resamples, confidence)
+
+    def change(x0, y0, x1, y1):
+        return np.array([rly_metrics.probability_of_improvement(x1, y1)
+                         - rly_metrics.probability_of_improvement(x0, y0)])
+
+    with _seeded_numpy(seed):
+        points, intervals = rly.get_interval_estimates(
+            {"change": [*pairs[0], *pairs[1]]}, change, reps=resamples,
+            confidence_interval_size=confidence, method="percentile")
+    low, high = intervals["change"].ravel()
+    return Estimate(float(points["change"][0]), float(low), float(high))
+
+
 def performance_profiles(
     scores: Mapping[str, np.ndarray],
     thresholds: Sequence[float],

@@ -61,3 +61,47 @@ overrides:
   - algo.observation_scale=[2,2,20,5,5,5,5,5,10,0.2,0.2,0.2]
   - algo.actor_last_layer_init=0
   - eval_episodes=20
+claims:
+  # Paper Sec. 5.1, Figs. 3-5: Actor-Average-Critic against TD3 and DDPG.
+  - name: aac_sample_efficiency
+    text: "AAC (K = 2, 3, 5, 10) learns to insert in fewer frames than TD3 and DDPG (paper Figs. 3-5)"
+    better: [aac_k2, aac_k3, aac_k5, aac_k10]
+    than: [td3, ddpg]
+    score: auc
+  - name: aac_final_success
+    text: "AAC ends with a higher success rate than TD3 and DDPG (paper Figs. 3-5)"
+    better: [aac_k2, aac_k3, aac_k5, aac_k10]
+    than: [td3, ddpg]
+    score: final
+  - name: aac_stability
+    text: "AAC is stabler than TD3 and DDPG: it loses less of what it has learnt (paper Sec. 5.1, Figs. 3-5)"
+    better: [aac_k2, aac_k3, aac_k5, aac_k10]
+    than: [td3, ddpg]
+    score: retention
+  - name: aac_advantage_grows_with_pegs
+    text: "AAC's advantage in sample efficiency grows from one to three pegs (paper Sec. 5.1)"
+    better: [aac_k2, aac_k3, aac_k5, aac_k10]
+    than: [td3, ddpg]
+    score: auc
+    tasks: [search_single, search_dual, search_triple]
+    trend: true
+  # Paper Sec. 5.2, Figs. 6-8: adInfoHRL under harder contact and more pegs.
+  - name: adinfohrl_harder_contact
+    text: "adInfoHRL (O = 2, 4, 6) learns faster than DDPG, TD3 and AAC at the smaller clearance and the higher friction (paper Figs. 6(a), 7(a))"
+    better: [adinfohrl_o2, adinfohrl_o4, adinfohrl_o6]
+    than: [ddpg, td3, aac_k5]
+    score: auc
+    tasks: [search_dual, search_triple]
+    settings: [f05_c05, f10_c1]
+  - name: adinfohrl_transfer_tested
+    text: "adInfoHRL's policy transfers to a smaller clearance, a higher friction and more pegs better than DDPG's, TD3's and AAC's, tested as it is (paper Figs. 6-8)"
+    better: [adinfohrl_o4]
+    than: [ddpg, td3, aac_k5]
+    score: final
+    mode: test
+  - name: adinfohrl_transfer_retrained
+    text: "Re-trained on the new task, adInfoHRL's transferred policy learns faster than DDPG's, TD3's and AAC's (paper Figs. 6-8)"
+    better: [adinfohrl_o4]
+    than: [ddpg, td3, aac_k5]
+    score: auc
+    mode: retrain

@@ -1,0 +1,174 @@
+"""Verdicts on claims: the scores, the decision rule, the trend, the preset's validation and
+the report's section."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from aac_rl.experiments.claims import (
+    CONFIRMED,
+    CONTRADICTED,
+    UNDECIDED,
+    judge,
+    overall_verdict,
+    seed_scores,
+    verdict,
+)
+from aac_rl.experiments.manifest import read_manifest, write_manifest
+from aac_rl.experiments.report import ReportConfig, make_report
+from aac_rl.experiments.results import Curves
+from aac_rl.experiments.spec import ClaimSpec, SuiteSpec
+from aac_rl.experiments.stats import Estimate
+from aac_rl.experiments.tables import SUCCESS, TableOptions
+
+OPTIONS = TableOptions(final_window=2, bootstrap_resamples=300)
+SUITE = {"algorithms": ("a", "b", "c"), "tasks": ("one", "two"), "settings": ("s1", "s2"),
+         "transfers": ()}
+
+
+def curves(success: np.ndarray) -> Curves:
+    success = np.asarray(success, dtype=float)
+    return Curves(frames=np.arange(1, success.shape[1] + 1) * 1000.0,
+                  values={SUCCESS: success}, seeds=tuple(range(len(success))),
+                  finished=len(success))
+
+
+def claim(**fields) -> ClaimSpec:
+    data = {"name": "c", "text": "a beats b", "better": ["a"], "than": ["b"], "score": "final",
+            **fields}
+    return ClaimSpec.from_dict(data, "claim", SUITE)
+
+
+def test_seed_scores():
+    c = curves([[0.0, 1.0, 1.0, 0.0, 0.5], [0.2, 0.2, 0.2, 0.2, 0.2]])
+    np.testing.assert_allclose(seed_scores(c, "auc", 2), [0.5, 0.2])
+    np.testing.assert_allclose(seed_scores(c, "final", 2), [0.25, 0.2])
+    # best 2-window mean of seed 0 is 1.0 (evaluations 2-3): it lost 0.75 of it.
+    np.testing.assert_allclose(seed_scores(c, "retention", 2), [-0.75, 0.0])
+
+
+def test_verdicts():
+    assert verdict(Estimate(0.8, 0.6, 0.9), 0.5) == CONFIRMED
+    assert verdict(Estimate(0.2, 0.1, 0.4), 0.5) == CONTRADICTED
+    assert verdict(Estimate(0.6, 0.4, 0.8), 0.5) == UNDECIDED
+    assert overall_verdict([CONFIRMED, CONFIRMED]) == CONFIRMED
+    assert overall_verdict([CONFIRMED, UNDECIDED]) == "partly confirmed"
+    assert overall_verdict([CONFIRMED, CONTRADICTED]) == "mixed"
+    assert overall_verdict([CONTRADICTED, UNDECIDED]) == CONTRADICTED
+    assert overall_verdict([UNDECIDED]) == UNDECIDED
+    assert overall_verdict([]) == "not run"
+
+
+def _loader(table):
+    """``load`` from {(algorithm, stratum): [per-setting success arrays]}; missing -> None."""
+    def load(algorithm, stratum):
+        found = table.get((algorithm, stratum))
+        return None if found is None else [curves(s) for s in found]
+    return load
+
+
+HIGH = np.full((5, 4), 0.9) + np.linspace(0, 0.05, 5)[:, None]
+LOW = np.full((5, 4), 0.1) + np.linspace(0, 0.05, 5)[:, None]
+
+
+def test_judge_confirms_contradicts_and_leaves_undecided():
+    table = {("a", "one"): [HIGH, HIGH], ("b", "one"): [LOW, LOW],
+             ("a", "two"): [LOW, LOW], ("b", "two"): [HIGH, HIGH]}
+    result = judge(claim(), ("one", "two"), _loader(table), OPTIONS)
+    by_task = {r.stratum: r for r in result.strata}
+    assert by_task["one"].verdict == CONFIRMED and by_task["one"].improvement.point == 1.0
+    assert by_task["two"].verdict == CONTRADICTED and by_task["two"].improvement.point == 0.0
+    assert result.verdict == "mixed" and result.not_run == ()
+    same = judge(claim(), ("one",), _loader({("a", "one"): [HIGH, HIGH],
+                                            ("b", "one"): [HIGH, HIGH]}), OPTIONS)
+    assert same.strata[0].improvement.point == 0.5 and same.verdict == UNDECIDED
+
+
+def test_judge_pools_a_group_and_reports_each_pair():
+    table = {("a", "one"): [HIGH, HIGH], ("c", "one"): [LOW, LOW], ("b", "one"): [LOW, LOW]}
+    result = judge(claim(better=["a", "c"]), ("one",), _loader(table), OPTIONS)
+    stratum = result.strata[0]
+    # a beats every b run, c ties them: pooled 0.5 * (1 + 0.5) = 0.75
+    assert stratum.improvement.point == pytest.approx(0.75)
+    assert stratum.pairs[("a", "b")].point == 1.0
+    assert stratum.pairs[("c", "b")].point == pytest.approx(0.5)
+
+
+def test_judge_lists_strata_not_run():
+    table = {("a", "one"): [HIGH, HIGH], ("b", "one"): [LOW, LOW], ("a", "two"): [HIGH, HIGH]}
+    result = judge(claim(), ("one", "two"), _loader(table), OPTIONS)
+    assert [r.stratum for r in result.strata] == ["one"] and result.not_run == ("two",)
+    assert result.verdict == CONFIRMED
+
+
+def test_trend_is_judged_on_the_change_of_the_probability():
+    growing = {("a", "one"): [HIGH, HIGH], ("b", "one"): [HIGH, HIGH],
+               ("a", "two"): [HIGH, HIGH], ("b", "two"): [LOW, LOW]}
+    result = judge(claim(trend=True), ("one", "two"), _loader(growing), OPTIONS)
+    estimate, trend_verdict = result.trend
+    assert estimate.point == pytest.approx(0.5) and trend_verdict == CONFIRMED
+    assert result.verdict == CONFIRMED
+    shrinking = {("a", "one"): [HIGH, HIGH], ("b", "one"): [LOW, LOW],
+                 ("a", "two"): [HIGH, HIGH], ("b", "two"): [HIGH, HIGH]}
+    assert judge(claim(trend=True), ("one", "two"), _loader(shrinking),
+                 OPTIONS).verdict == CONTRADICTED
+    # no last task: no trend to judge
+    missing = {k: v for k, v in growing.items() if k[1] == "one"}
+    result = judge(claim(trend=True), ("one", "two"), _loader(missing), OPTIONS)
+    assert result.trend is None and result.verdict == "not run"
+
+
+@pytest.mark.parametrize(("fields", "message"), [
+    ({"better": ["zz"]}, r"claim.better: \['zz'\] not in the suite's"),
+    ({"than": ["a"]}, "both in better and than"),
+    ({"score": "median"}, r"claim.score='median' is invalid; allowed: \('auc', 'final'"),
+    ({"mode": "later"}, "claim.mode='later' is invalid"),
+    ({"mode": "test"}, "mode test, but the suite has no transfers"),
+    ({"tasks": ["three"]}, r"claim.tasks: \['three'\] not in the suite's"),
+    ({"trend": True, "tasks": ["one"]}, "a trend needs at least two tasks"),
+    ({"trend": "yes"}, "claim.trend='yes' is invalid"),
+    ({"better": []}, "claim.better must name at least one of"),
+])
+def test_claim_validation_names_the_field(fields, message):
+    with pytest.raises(ValueError, match=message):
+        claim(**fields)
+
+
+def test_test_claims_score_final_only():
+    suite = {**SUITE, "transfers": ("t",)}
+    with pytest.raises(ValueError, match="a test is one evaluation; allowed: final"):
+        ClaimSpec.from_dict({"name": "c", "text": "", "better": ["a"], "than": ["b"],
+                             "score": "auc", "mode": "test"}, "claim", suite)
+
+
+def test_claims_survive_the_manifest(small_spec, tmp_path):
+    spec = dataclasses.replace(small_spec, claims=(ClaimSpec.from_dict(
+        {"name": "aac_wins", "text": "AAC beats TD3", "better": ["aac_k2"], "than": ["td3"],
+         "score": "auc", "trend": False}, "claim", {"algorithms": ("td3", "aac_k2"),
+                                                    "tasks": ("single",), "settings": ("f05_c1",),
+                                                    "transfers": ("to_dual",)}),))
+    write_manifest(spec, tmp_path)
+    assert read_manifest(tmp_path) == spec
+
+
+def test_report_gives_each_claim_a_verdict(synthetic_suite, small_spec, tmp_path):
+    names = {"algorithms": ("td3", "aac_k2"), "tasks": ("single",),
+             "settings": ("f05_c1", "f10_c1"), "transfers": ("to_dual",)}
+    claims = tuple(ClaimSpec.from_dict(c, "claim", names) for c in [
+        # td3's seed 2 is still running: nothing to judge yet
+        {"name": "curves", "text": "AAC learns faster", "better": ["aac_k2"], "than": ["td3"],
+         "score": "auc"},
+        # both re-trained the same way (finals depend on the seed only): P = 0.5
+        {"name": "retrained", "text": "AAC re-trains better", "better": ["aac_k2"],
+         "than": ["td3"], "score": "final", "mode": "retrain"},
+    ])
+    write_manifest(dataclasses.replace(small_spec, claims=claims), synthetic_suite)
+    out = tmp_path / "report"
+    make_report(ReportConfig.from_dict({"suite_dir": str(synthetic_suite),
+                                        "output_dir": str(out), "bootstrap_resamples": 100}))
+    text = (out / "results.md").read_text().split("## Claims")[1]
+    assert "### curves: **not run**" in text and "Not run (yet): single." in text
+    assert "### retrained: **undecided**" in text
+    row = next(line for line in text.splitlines() if line.startswith("| to_dual |"))
+    assert "| 0.50 [" in row and row.endswith("| undecided |")
