@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from aac_rl.experiments.results import Curves
-from aac_rl.experiments.spec import ClaimSpec
+from aac_rl.experiments.spec import ClaimSpec, SuiteSpec
 from aac_rl.experiments.stats import Estimate, improvement_change_estimate, improvement_estimate
 from aac_rl.experiments.tables import SUCCESS, TableOptions, format_estimate, markdown_table
 
@@ -104,11 +104,17 @@ class ClaimResult:
     not_run: tuple[str, ...]
     trend: tuple[Estimate, str] | None
     verdict: str
+    missing: tuple[str, ...] = ()
+    """What the suite lacks to judge the claim at all (then ``verdict`` is "not judged")."""
 
 
-def judge(claim: ClaimSpec, strata: Sequence[str], load: Load, options: TableOptions
+def judge(claim: ClaimSpec, suite: SuiteSpec, load: Load, options: TableOptions
           ) -> ClaimResult:
     """Score every stratum of ``claim`` whose runs are all there, and give the verdicts."""
+    missing = claim.missing(suite)
+    if missing:
+        return ClaimResult(claim, (), (), None, "not judged", tuple(missing))
+    strata = claim.strata(suite)
     boot = dict(resamples=options.bootstrap_resamples, confidence=options.confidence,
                 seed=options.seed)
     results, not_run, matrices = [], [], {}
@@ -183,6 +189,8 @@ def claims_section(results: Sequence[ClaimResult], options: TableOptions) -> lis
             lines.append(f"Trend {result.strata[0].stratum} -> {result.strata[-1].stratum}: "
                          f"change of P(better > than) {format_estimate(estimate)} -> "
                          f"{trend_verdict}.\n")
+        if result.missing:
+            lines.append(f"The suite has no {', '.join(result.missing)}.\n")
         if result.not_run:
             lines.append(f"Not run (yet): {', '.join(result.not_run)}.\n")
     return lines

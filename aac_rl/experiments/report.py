@@ -147,8 +147,7 @@ def make_report(config: ReportConfig) -> list[Path]:
 
     if spec.claims:
         lines.extend(claims_section(
-            [judge(c, c.strata(spec.tasks, [t.name for t in spec.transfers]),
-                   _claim_loader(c, spec, jobs, suite_dir, config), config.table)
+            [judge(c, spec, _claim_loader(c, spec, jobs, suite_dir, config), config.table)
              for c in spec.claims], config.table))
     lines += ["## Figures\n", *(f"![{p.stem}]({p.name})\n" for p in figures)]
     out.mkdir(parents=True, exist_ok=True)

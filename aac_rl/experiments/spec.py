@@ -88,7 +88,11 @@ CLAIM_MODES = ("train", "test", "retrain", "scratch")
 class ClaimSpec:
     """A claim of the paper the suite can decide: the ``better`` algorithms score higher than
     the ``than`` ones, judged separately on each task (learning curves, pooled over
-    ``settings``) or on each transfer's target (``mode`` test / retrain / scratch)."""
+    ``settings``) or on each transfer's target (``mode`` test / retrain / scratch).
+
+    Its form is validated with the suite; the names it uses are checked when it is judged,
+    so that a suite trimmed on the command line (``~experiment.algorithms.ddpg``) still runs,
+    and its report lists the claims it cannot judge and why."""
 
     name: str
     text: str
@@ -104,29 +108,22 @@ class ClaimSpec:
     transfers: tuple[str, ...] = ()
     """Transfers whose targets to judge on (the other modes); empty = all of the suite's."""
     trend: bool = False
-    """The claim is that the advantage *grows* from the first task (transfer) listed to the
-    last, e.g. "increasingly so from one to three pegs"."""
+    """The claim is that the advantage *grows* from the first task (transfer) judged on to
+    the last, e.g. "increasingly so from one to three pegs"."""
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any], where: str, suite: Mapping[str, Any]
-                  ) -> ClaimSpec:
-        """Validated against the suite's ``algorithms``, ``tasks``, ``settings`` and
-        ``transfers`` (``suite``: label -> the names the suite has)."""
+    def from_dict(cls, data: Mapping[str, Any], where: str) -> ClaimSpec:
         _require_keys(data, {"name", "text", "better", "than", "score"}, where,
                       optional={"mode", "tasks", "settings", "transfers", "trend"})
 
-        def names(key: str, allowed: Sequence[str], required: bool = False) -> tuple[str, ...]:
+        def names(key: str, required: bool = False) -> tuple[str, ...]:
             items = tuple(_name(v, f"{where}.{key}")
                           for v in _sequence(data.get(key, ()), f"{where}.{key}"))
             if required and not items:
-                raise ValueError(f"{where}.{key} must name at least one of {list(allowed)}")
-            unknown = [v for v in items if v not in allowed]
-            if unknown:
-                raise ValueError(f"{where}.{key}: {unknown} not in the suite's {list(allowed)}")
+                raise ValueError(f"{where}.{key} must name at least one algorithm")
             return items
 
-        better = names("better", suite["algorithms"], required=True)
-        than = names("than", suite["algorithms"], required=True)
+        better, than = names("better", required=True), names("than", required=True)
         if set(better) & set(than):
             raise ValueError(f"{where}: {sorted(set(better) & set(than))} both in better and "
                              "than; a claim compares two disjoint groups")
@@ -138,35 +135,41 @@ class ClaimSpec:
         if mode == "test" and score != "final":
             raise ValueError(f"{where}.score={score!r} with mode test: a test is one "
                              "evaluation; allowed: final")
-        curves = mode == "train"
-        if curves and data.get("transfers"):
+        if mode == "train" and data.get("transfers"):
             raise ValueError(f"{where}.transfers is for the transfer modes; mode is train")
-        if not curves and (data.get("tasks") or data.get("settings")):
+        if mode != "train" and (data.get("tasks") or data.get("settings")):
             raise ValueError(f"{where}.tasks/settings are for mode train; mode is {mode}")
-        if curves and not suite["tasks"]:
-            raise ValueError(f"{where}: mode train, but the suite has no learning curves")
-        if not curves and not suite["transfers"]:
-            raise ValueError(f"{where}: mode {mode}, but the suite has no transfers")
         trend = data.get("trend", False)
         if not isinstance(trend, bool):
             raise ValueError(f"{where}.trend={trend!r} is invalid; allowed: true or false")
-        claim = cls(
-            name=_name(data["name"], f"{where}.name"), text=str(data["text"]), better=better,
-            than=than, score=score, mode=mode, tasks=names("tasks", suite["tasks"]),
-            settings=names("settings", suite["settings"]),
-            transfers=names("transfers", suite["transfers"]), trend=trend)
-        strata = claim.strata(suite["tasks"], suite["transfers"])
-        if trend and len(strata) < 2:
+        listed = names("tasks") if mode == "train" else names("transfers")
+        if trend and len(listed) == 1:
             raise ValueError(f"{where}.trend: a trend needs at least two "
-                             f"{'tasks' if curves else 'transfers'}, got {list(strata)}")
-        return claim
+                             f"{'tasks' if mode == 'train' else 'transfers'}, got {list(listed)}")
+        return cls(name=_name(data["name"], f"{where}.name"), text=str(data["text"]),
+                   better=better, than=than, score=score, mode=mode, tasks=names("tasks"),
+                   settings=names("settings"), transfers=names("transfers"), trend=trend)
 
-    def strata(self, tasks: Sequence[str], transfers: Sequence[str]) -> tuple[str, ...]:
+    def strata(self, suite: SuiteSpec) -> tuple[str, ...]:
         """What the claim is judged on one by one: tasks, or transfers (the suite's, in its
         order, unless the claim lists its own)."""
         if self.mode == "train":
-            return self.tasks or tuple(tasks)
-        return self.transfers or tuple(transfers)
+            return self.tasks or suite.tasks
+        return self.transfers or tuple(t.name for t in suite.transfers)
+
+    def missing(self, suite: SuiteSpec) -> list[str]:
+        """The names the claim uses that ``suite`` does not have (empty: it can be judged)."""
+        have = {"algorithm": set(suite.algorithms), "task": set(suite.tasks),
+                "setting": set(suite.settings), "transfer": {t.name for t in suite.transfers}}
+        used = [("algorithm", a) for a in (*self.better, *self.than)]
+        used += [("task", t) for t in self.tasks] + [("setting", s) for s in self.settings]
+        used += [("transfer", t) for t in self.transfers]
+        out = [f"{kind} {name}" for kind, name in used if name not in have[kind]]
+        if not self.strata(suite):
+            out.append("learning curves" if self.mode == "train" else "transfers")
+        if self.trend and len(self.strata(suite)) < 2:
+            out.append("two tasks to compare" if self.mode == "train" else "two transfers")
+        return out
 
 
 @dataclass(frozen=True)
@@ -244,10 +247,8 @@ class SuiteSpec:
         if not tasks and not transfers:
             raise ValueError(f"{where}: neither learning curves (tasks x settings) nor transfers; "
                              "the suite would run nothing")
-        suite = {"algorithms": tuple(algorithms), "tasks": tasks, "settings": settings,
-                 "transfers": tuple(names)}
         claims = tuple(
-            ClaimSpec.from_dict(c, f"{where}.claims[{i}]", suite)
+            ClaimSpec.from_dict(c, f"{where}.claims[{i}]")
             for i, c in enumerate(_sequence(data.get("claims", ()), f"{where}.claims"))
         )
         claim_names = [c.name for c in claims]

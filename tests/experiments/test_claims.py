@@ -23,8 +23,8 @@ from aac_rl.experiments.stats import Estimate
 from aac_rl.experiments.tables import SUCCESS, TableOptions
 
 OPTIONS = TableOptions(final_window=2, bootstrap_resamples=300)
-SUITE = {"algorithms": ("a", "b", "c"), "tasks": ("one", "two"), "settings": ("s1", "s2"),
-         "transfers": ()}
+SUITE = SuiteSpec(name="s", algorithms={"a": (), "b": (), "c": ()}, seeds=(0,), frames=1,
+                  tasks=("one", "two"), settings=("s1", "s2"))
 
 
 def curves(success: np.ndarray) -> Curves:
@@ -37,7 +37,7 @@ def curves(success: np.ndarray) -> Curves:
 def claim(**fields) -> ClaimSpec:
     data = {"name": "c", "text": "a beats b", "better": ["a"], "than": ["b"], "score": "final",
             **fields}
-    return ClaimSpec.from_dict(data, "claim", SUITE)
+    return ClaimSpec.from_dict(data, "claim")
 
 
 def test_seed_scores():
@@ -75,19 +75,19 @@ LOW = np.full((5, 4), 0.1) + np.linspace(0, 0.05, 5)[:, None]
 def test_judge_confirms_contradicts_and_leaves_undecided():
     table = {("a", "one"): [HIGH, HIGH], ("b", "one"): [LOW, LOW],
              ("a", "two"): [LOW, LOW], ("b", "two"): [HIGH, HIGH]}
-    result = judge(claim(), ("one", "two"), _loader(table), OPTIONS)
+    result = judge(claim(), SUITE, _loader(table), OPTIONS)
     by_task = {r.stratum: r for r in result.strata}
     assert by_task["one"].verdict == CONFIRMED and by_task["one"].improvement.point == 1.0
     assert by_task["two"].verdict == CONTRADICTED and by_task["two"].improvement.point == 0.0
     assert result.verdict == "mixed" and result.not_run == ()
-    same = judge(claim(), ("one",), _loader({("a", "one"): [HIGH, HIGH],
-                                            ("b", "one"): [HIGH, HIGH]}), OPTIONS)
+    same = judge(claim(tasks=["one"]), SUITE, _loader({("a", "one"): [HIGH, HIGH],
+                                                       ("b", "one"): [HIGH, HIGH]}), OPTIONS)
     assert same.strata[0].improvement.point == 0.5 and same.verdict == UNDECIDED
 
 
 def test_judge_pools_a_group_and_reports_each_pair():
     table = {("a", "one"): [HIGH, HIGH], ("c", "one"): [LOW, LOW], ("b", "one"): [LOW, LOW]}
-    result = judge(claim(better=["a", "c"]), ("one",), _loader(table), OPTIONS)
+    result = judge(claim(better=["a", "c"], tasks=["one"]), SUITE, _loader(table), OPTIONS)
     stratum = result.strata[0]
     # a beats every b run, c ties them: pooled 0.5 * (1 + 0.5) = 0.75
     assert stratum.improvement.point == pytest.approx(0.75)
@@ -97,7 +97,7 @@ def test_judge_pools_a_group_and_reports_each_pair():
 
 def test_judge_lists_strata_not_run():
     table = {("a", "one"): [HIGH, HIGH], ("b", "one"): [LOW, LOW], ("a", "two"): [HIGH, HIGH]}
-    result = judge(claim(), ("one", "two"), _loader(table), OPTIONS)
+    result = judge(claim(), SUITE, _loader(table), OPTIONS)
     assert [r.stratum for r in result.strata] == ["one"] and result.not_run == ("two",)
     assert result.verdict == CONFIRMED
 
@@ -105,30 +105,27 @@ def test_judge_lists_strata_not_run():
 def test_trend_is_judged_on_the_change_of_the_probability():
     growing = {("a", "one"): [HIGH, HIGH], ("b", "one"): [HIGH, HIGH],
                ("a", "two"): [HIGH, HIGH], ("b", "two"): [LOW, LOW]}
-    result = judge(claim(trend=True), ("one", "two"), _loader(growing), OPTIONS)
+    result = judge(claim(trend=True), SUITE, _loader(growing), OPTIONS)
     estimate, trend_verdict = result.trend
     assert estimate.point == pytest.approx(0.5) and trend_verdict == CONFIRMED
     assert result.verdict == CONFIRMED
     shrinking = {("a", "one"): [HIGH, HIGH], ("b", "one"): [LOW, LOW],
                  ("a", "two"): [HIGH, HIGH], ("b", "two"): [HIGH, HIGH]}
-    assert judge(claim(trend=True), ("one", "two"), _loader(shrinking),
-                 OPTIONS).verdict == CONTRADICTED
+    assert judge(claim(trend=True), SUITE, _loader(shrinking), OPTIONS).verdict == CONTRADICTED
     # no last task: no trend to judge
     missing = {k: v for k, v in growing.items() if k[1] == "one"}
-    result = judge(claim(trend=True), ("one", "two"), _loader(missing), OPTIONS)
+    result = judge(claim(trend=True), SUITE, _loader(missing), OPTIONS)
     assert result.trend is None and result.verdict == "not run"
 
 
 @pytest.mark.parametrize(("fields", "message"), [
-    ({"better": ["zz"]}, r"claim.better: \['zz'\] not in the suite's"),
     ({"than": ["a"]}, "both in better and than"),
     ({"score": "median"}, r"claim.score='median' is invalid; allowed: \('auc', 'final'"),
     ({"mode": "later"}, "claim.mode='later' is invalid"),
-    ({"mode": "test"}, "mode test, but the suite has no transfers"),
-    ({"tasks": ["three"]}, r"claim.tasks: \['three'\] not in the suite's"),
+    ({"tasks": ["one"], "mode": "retrain"}, "tasks/settings are for mode train"),
     ({"trend": True, "tasks": ["one"]}, "a trend needs at least two tasks"),
     ({"trend": "yes"}, "claim.trend='yes' is invalid"),
-    ({"better": []}, "claim.better must name at least one of"),
+    ({"better": []}, "claim.better must name at least one algorithm"),
 ])
 def test_claim_validation_names_the_field(fields, message):
     with pytest.raises(ValueError, match=message):
@@ -136,26 +133,30 @@ def test_claim_validation_names_the_field(fields, message):
 
 
 def test_test_claims_score_final_only():
-    suite = {**SUITE, "transfers": ("t",)}
     with pytest.raises(ValueError, match="a test is one evaluation; allowed: final"):
-        ClaimSpec.from_dict({"name": "c", "text": "", "better": ["a"], "than": ["b"],
-                             "score": "auc", "mode": "test"}, "claim", suite)
+        claim(score="auc", mode="test")
+
+
+def test_a_claim_on_what_the_suite_lacks_is_not_judged():
+    """A suite trimmed on the command line keeps its claims; those it cannot judge say why."""
+    result = judge(claim(better=["zz"], tasks=["one", "three"]), SUITE, _loader({}), OPTIONS)
+    assert result.verdict == "not judged"
+    assert result.missing == ("algorithm zz", "task three")
+    assert claim(mode="retrain", score="auc").missing(SUITE) == ["transfers"]
+    trimmed = dataclasses.replace(SUITE, tasks=("one",))
+    assert claim(trend=True).missing(trimmed) == ["two tasks to compare"]
 
 
 def test_claims_survive_the_manifest(small_spec, tmp_path):
     spec = dataclasses.replace(small_spec, claims=(ClaimSpec.from_dict(
         {"name": "aac_wins", "text": "AAC beats TD3", "better": ["aac_k2"], "than": ["td3"],
-         "score": "auc", "trend": False}, "claim", {"algorithms": ("td3", "aac_k2"),
-                                                    "tasks": ("single",), "settings": ("f05_c1",),
-                                                    "transfers": ("to_dual",)}),))
+         "score": "auc", "trend": False}, "claim"),))
     write_manifest(spec, tmp_path)
     assert read_manifest(tmp_path) == spec
 
 
 def test_report_gives_each_claim_a_verdict(synthetic_suite, small_spec, tmp_path):
-    names = {"algorithms": ("td3", "aac_k2"), "tasks": ("single",),
-             "settings": ("f05_c1", "f10_c1"), "transfers": ("to_dual",)}
-    claims = tuple(ClaimSpec.from_dict(c, "claim", names) for c in [
+    claims = tuple(ClaimSpec.from_dict(c, "claim") for c in [
         # td3's seed 2 is still running: nothing to judge yet
         {"name": "curves", "text": "AAC learns faster", "better": ["aac_k2"], "than": ["td3"],
          "score": "auc"},
