@@ -1,6 +1,14 @@
 # aac-rl plot: figures and the results table of a suite folder.
 #   aac-rl plot suite_dir=suites/paper_curves
 #   aac-rl plot suite_dir=suites/smoke output_dir=docs/figures 'metrics=[eval/success_rate]'
+#   aac-rl plot suite_dir=results/study_reduced experiment=study_reduced 'experiment.transfers=[]'
+# A suite folder's suite.json is the spec of the last `aac-rl suite` run in it; a suite run in
+# parts (trimmed on the command line) is reported as a whole by naming the preset, with the same
+# overrides, in `experiment` (its runs that have not run show as such).
+defaults:
+  - experiment: null
+  - _self_
+
 # The keys below are those of aac_rl.experiments.ReportConfig.
 suite_dir: ???
 output_dir: null           # default: <suite_dir>/report

@@ -33,12 +33,16 @@ def suite_command(overrides: Sequence[str], *, print_only: bool = False) -> int:
 def plot_command(overrides: Sequence[str], *, print_only: bool = False) -> int:
     """Figures and results table of a suite: aac-rl plot suite_dir=suites/paper_curves"""
     from aac_rl.experiments.report import ReportConfig, make_report
+    from aac_rl.experiments.spec import SuiteSpec
 
     cfg = _compose("plot", overrides)
     if print_only:
         print(OmegaConf.to_yaml(cfg, resolve=True))
         return 0
-    for path in make_report(ReportConfig.from_dict(OmegaConf.to_container(cfg, resolve=True))):
+    data = OmegaConf.to_container(cfg, resolve=True)
+    experiment = data.pop("experiment", None)
+    spec = SuiteSpec.from_dict(experiment) if experiment else None
+    for path in make_report(ReportConfig.from_dict(data), spec=spec):
         print(path)
     return 0
 

@@ -94,10 +94,11 @@ class _Group:
     jobs: list[Job]
 
 
-def make_report(config: ReportConfig) -> list[Path]:
-    """Write the figures and ``results.md``; returns their paths (the table last)."""
+def make_report(config: ReportConfig, spec: SuiteSpec | None = None) -> list[Path]:
+    """Write the figures and ``results.md``; returns their paths (the table last). The runs
+    are those of ``spec``, by default the folder's own (``suite.json``)."""
     suite_dir = Path(config.suite_dir)
-    spec = read_manifest(suite_dir)
+    spec = spec or read_manifest(suite_dir)
     jobs = expand(spec)
     out = config.report_dir
     figures: list[Path] = []

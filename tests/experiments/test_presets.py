@@ -23,6 +23,7 @@ RUNS = {  # as in docs/experiments.md, Presets
     "hole_search": 15,
     "search_pegs": 45,
     "study": 995,
+    "study_reduced": 995,
 }
 COMPOSED_HERE = ("smoke", "paper_single", "hole_search", "search_pegs")  # others take ~1 min
 SEARCH_TASKS = {"search_single": 1, "search_dual": 2, "search_triple": 3}  # preset -> pegs
@@ -46,6 +47,13 @@ def test_preset_expands_to_its_documented_run_count(name):
 def test_every_run_of_the_preset_composes_and_validates(name, tmp_path):
     tickets = plan(preset(name), tmp_path)
     assert len(tickets) == RUNS[name] and all(t.state == "new" for t in tickets)
+
+
+@pytest.mark.parametrize("name", ["study", "study_reduced"])
+def test_the_study_claims_name_only_what_the_study_runs(name):
+    spec = preset(name)
+    assert len(spec.claims) == 7
+    assert {c.name: c.missing(spec) for c in spec.claims} == {c.name: [] for c in spec.claims}
 
 
 def search_task(name: str, setting: str = "f05_c1") -> Experiment:

@@ -88,3 +88,18 @@ def test_a_success_rates_band_stays_within_zero_and_one():
     np.testing.assert_allclose(low, [2 / 3 - np.sqrt(2) / 3] * 2)
     _, _, unbounded_high = mean_and_band(seeds)  # e.g. a return: not clipped
     np.testing.assert_allclose(unbounded_high, [2 / 3 + np.sqrt(2) / 3] * 2)
+
+
+def test_plot_reports_a_folder_against_a_named_preset(synthetic_suite, tmp_path):
+    """A suite run in parts leaves the last part's suite.json; naming the preset reports the
+    folder as that preset's grid: here smoke's (setting f05_c1 only, seeds 0 and 1)."""
+    from aac_rl.cli import main
+
+    out = tmp_path / "as_smoke"
+    assert main(["plot", f"suite_dir={synthetic_suite}", f"output_dir={out}", "experiment=smoke",
+                 "bootstrap_resamples=50"]) == 0
+    table = (out / "results.md").read_text()
+    assert table.startswith("# Results: smoke")
+    assert "### single, friction 0.5, clearance 1 mm" in table
+    assert "friction 1, clearance 1 mm" not in table  # the folder's own spec has it
+    assert "| aac_k2 | 2 |" in table  # seeds 0 and 1 of the folder's three
