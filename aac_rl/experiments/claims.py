@@ -35,6 +35,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
 from aac_rl.experiments.results import Curves
 from aac_rl.experiments.spec import ClaimSpec, SuiteSpec
 from aac_rl.experiments.stats import Estimate, improvement_change_estimate, improvement_estimate

@@ -3,9 +3,10 @@
 After planning, the unfinished training runs of a suite are grouped: runs of the same kind
 (train, re-train, from scratch) and state (new or resumed) whose configs are equal except for
 the seed, the run folder and the ``init_from`` source form one :class:`Population` (at most
-``population_size`` members; one for an algorithm that does not train populations, adInfoHRL), trained in one process by
-:func:`~aac_rl.train.trainer.train_population`. Each member still writes its own run folder,
-so planning, skipping, resuming, plots and the transfers built on a member see single runs.
+``population_size`` members; one for an algorithm that does not train populations: adInfoHRL),
+trained in one process by :func:`~aac_rl.train.trainer.train_population`. Each member still
+writes its own run folder, so planning, skipping, resuming, plots and the transfers built on a
+member see single runs.
 
 The population's checkpoint (the stacked agent and the replay buffer of all members, what a
 resume reads) lives beside the member folders, in their common parent, under a name that lists
