@@ -53,6 +53,12 @@ def mean_and_band(
     return mean, low, high
 
 
+def y_scale(metric: str) -> str:
+    """``symlog`` for a critic's estimates (``train/*_value``), whose blow-ups (1e5 where
+    returns stay within ±2) would flatten every other curve on a linear axis; else linear."""
+    return "symlog" if metric.startswith("train/") and metric.endswith("_value") else "linear"
+
+
 def plot_panels(
     panels: Sequence[Panel],
     metric: str,
@@ -80,6 +86,7 @@ def plot_panels(
                     label=f"{series.label} (n={values.shape[0]})")
             ax.fill_between(frames, low, high, color=color, alpha=0.2, linewidth=0)
         ax.set_title(panel.title, fontsize=10)
+        ax.set_yscale(y_scale(metric))
         ax.set_xlabel("frames")
         ax.grid(alpha=0.3)
         ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))

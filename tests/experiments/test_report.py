@@ -4,7 +4,7 @@ import matplotlib.image
 import numpy as np
 import pytest
 
-from aac_rl.experiments.plots import mean_and_band
+from aac_rl.experiments.plots import mean_and_band, y_scale
 from aac_rl.experiments.report import ReportConfig, make_report
 
 
@@ -103,3 +103,8 @@ def test_plot_reports_a_folder_against_a_named_preset(synthetic_suite, tmp_path)
     assert "### single, friction 0.5, clearance 1 mm" in table
     assert "friction 1, clearance 1 mm" not in table  # the folder's own spec has it
     assert "| aac_k2 | 2 |" in table  # seeds 0 and 1 of the folder's three
+
+
+def test_critic_estimates_are_drawn_on_a_symlog_axis():
+    assert y_scale("train/pred_value") == y_scale("train/target_value") == "symlog"
+    assert y_scale("eval/success_rate") == y_scale("train/loss_critic") == "linear"
