@@ -85,6 +85,17 @@ claims:
     score: auc
     tasks: [search_single, search_dual, search_triple]
     trend: true
+  # The same two claims for AAC as the authors' code runs it (snapshots of the target critic).
+  - name: aac_target_snapshots_sample_efficiency
+    text: "AAC with target-critic snapshots (the authors' code, K = 5) learns to insert in fewer frames than TD3 and DDPG"
+    better: [aac_k5_target]
+    than: [td3, ddpg]
+    score: auc
+  - name: aac_target_snapshots_stability
+    text: "AAC with target-critic snapshots (the authors' code, K = 5) is stabler than TD3 and DDPG"
+    better: [aac_k5_target]
+    than: [td3, ddpg]
+    score: retention
   # Paper Sec. 5.2, Figs. 6-8: adInfoHRL under harder contact and more pegs.
   - name: adinfohrl_harder_contact
     text: "adInfoHRL (O = 2, 4, 6) learns faster than DDPG, TD3 and AAC at the smaller clearance and the higher friction (paper Figs. 6(a), 7(a))"
