@@ -45,6 +45,7 @@ from aac_rl.agents.builders import (
 )
 from aac_rl.agents.config import ActorCriticConfig
 from aac_rl.agents.observation import make_observation_scaling
+from aac_rl.agents.transfer import start_from, trained_networks
 
 LossFn = Callable[[TensorDictBase], tuple[torch.Tensor, dict]]
 
@@ -85,6 +86,9 @@ class ActorCriticAgent:
         self.num_updates = 0
         self.num_members = num_members
         self._critics_stacked = not isinstance(loss, DDPGLoss)
+        # The trained networks (a transfer's source); targets and snapshots copy them.
+        critic = "qvalue_network_params" if self._critics_stacked else "value_network_params"
+        self._networks = ("actor_network_params", critic)
         # DDPGLoss names its two losses differently from TD3Loss (and AACLoss).
         self._critic_loss: LossFn
         self._actor_loss: LossFn
@@ -152,11 +156,21 @@ class ActorCriticAgent:
         run (or ``init_from``) loads as it is."""
         return member_state(self.state_dict(), member)
 
-    def load_member_state_dicts(self, states: Sequence[dict[str, Any]]) -> None:
-        """Load one member state (:meth:`member_state_dict`) per run, e.g. N source runs."""
-        if len(states) != self.num_members:
-            raise ValueError(f"{len(states)} member states for {self.num_members} runs")
-        self.load_state_dict(states[0] if len(states) == 1 else stack_member_states(states))
+    def networks_of(self, state: dict[str, Any]) -> dict[str, Any]:
+        """The trained networks (actor, critics) in a :meth:`state_dict` or member state:
+        what a transfer starts from (:mod:`aac_rl.agents.transfer`)."""
+        return trained_networks(state, self._networks)
+
+    def load_networks(self, networks: dict[str, Any]) -> None:
+        """Start this freshly built agent from trained ``networks`` (of :meth:`networks_of`):
+        targets and snapshots become copies of them; optimisers and counters stay fresh."""
+        self.load_state_dict(start_from(self.state_dict(), networks, self._networks))
+
+    def load_member_networks(self, networks: Sequence[dict[str, Any]]) -> None:
+        """Start each run from one source's trained networks (one member's each)."""
+        if len(networks) != self.num_members:
+            raise ValueError(f"{len(networks)} sources for {self.num_members} runs")
+        self.load_networks(networks[0] if len(networks) == 1 else stack_member_states(networks))
 
     def state_dict(self) -> dict[str, Any]:
         """Networks, targets, AAC's snapshot ring (all in ``loss``), optimisers, updater,

@@ -4,7 +4,7 @@ An :class:`Agent` owns its networks, losses, optimisers and target/snapshot upda
 collects with ``exploration_policy``, is evaluated through ``policy``, needs
 ``env_transforms()`` on the envs they run in, sees every collected batch in ``observe``, stores
 its ``replay_keys`` in the replay buffer, learns from every replay sample in ``update``, and
-checkpoints ``state_dict``.
+checkpoints ``state_dict``; a transfer starts a fresh agent from another's ``networks_of``.
 
 The trainer drives a :class:`PopulationAgent`: the same interface for ``num_members`` runs
 trained in lockstep — collected batches ``[N, frames]``, replay samples ``[N, B]``, metrics
@@ -59,6 +59,15 @@ class Agent(Protocol):
 
     def load_state_dict(self, state: dict[str, Any]) -> None: ...
 
+    def networks_of(self, state: dict[str, Any]) -> dict[str, Any]:
+        """The trained networks in a ``state_dict`` of this agent's kind, without targets,
+        snapshots or optimiser states: what a transfer starts from
+        (:mod:`aac_rl.agents.transfer`)."""
+
+    def load_networks(self, networks: dict[str, Any]) -> None:
+        """Start this freshly built agent from trained ``networks`` (of ``networks_of``):
+        its targets and snapshots become copies of them, all else stays as built."""
+
 
 @runtime_checkable
 class PopulationAgent(Agent, Protocol):
@@ -75,5 +84,6 @@ class PopulationAgent(Agent, Protocol):
     def member_state_dict(self, member: int) -> dict[str, Any]:
         """One run's state, in the format of a population of one's ``state_dict``."""
 
-    def load_member_state_dicts(self, states: Sequence[dict[str, Any]]) -> None:
-        """Load one ``member_state_dict`` per run (e.g. the ``init_from`` sources)."""
+    def load_member_networks(self, networks: Sequence[dict[str, Any]]) -> None:
+        """Start each run of this freshly built population from one source's trained
+        networks (``networks_of`` a member state), e.g. the ``init_from`` sources."""

@@ -58,10 +58,16 @@ class PopulationOfOne:
         self._check(member)
         return self.agent.state_dict()
 
-    def load_member_state_dicts(self, states: Sequence[dict[str, Any]]) -> None:
-        if len(states) != 1:
-            raise ValueError(f"{len(states)} member states for a population of one")
-        self.agent.load_state_dict(states[0])
+    def networks_of(self, state: dict[str, Any]) -> dict[str, Any]:
+        return self.agent.networks_of(state)
+
+    def load_networks(self, networks: dict[str, Any]) -> None:
+        self.agent.load_networks(networks)
+
+    def load_member_networks(self, networks: Sequence[dict[str, Any]]) -> None:
+        if len(networks) != 1:
+            raise ValueError(f"{len(networks)} sources for a population of one")
+        self.agent.load_networks(networks[0])
 
     @staticmethod
     def _check(member: int) -> None:

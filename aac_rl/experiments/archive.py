@@ -7,10 +7,11 @@ results folder (``results_dir``, e.g. ``results/<suite>``, committed) holds, in 
 the transfers read:
 
 - a training run: ``config.yaml``, ``metrics.jsonl`` and ``summary.json``;
-- a training run that a transfer starts from: its ``checkpoint.pt`` too (the run's agent alone:
-  networks, targets, optimiser states, counters; no replay buffer), because ``init_from`` and
-  ``aac-rl evaluate`` load the agent as a whole, optimisers included, so a re-train or a test
-  read from the results folder is the one read from the run folder;
+- a training run that a transfer starts from: its ``networks.pt`` too (its trained networks
+  alone, ~1-4 MB at 400-300, where the checkpoint with targets, AAC's snapshots and optimiser
+  states is 6-15 MB), which is all ``init_from`` and ``aac-rl evaluate`` read
+  (:mod:`aac_rl.agents.transfer`), so a re-train or a test read from the results folder is the
+  one read from the run folder;
 - a test: ``evaluation.json``.
 
 A run is kept as soon as it finishes; ``summary.json`` (``evaluation.json``) is written last, so
@@ -27,7 +28,7 @@ import shutil
 from pathlib import Path
 
 from aac_rl.experiments.plan import EVALUATION_NAME, Ticket
-from aac_rl.train.checkpoint import CHECKPOINT_NAME
+from aac_rl.train.checkpoint import CHECKPOINT_NAME, NETWORKS_NAME
 from aac_rl.train.trainer import METRICS_NAME, SUMMARY_NAME
 
 CONFIG_NAME = "config.yaml"
@@ -37,8 +38,14 @@ def kept_files(ticket: Ticket, *, with_weights: bool) -> list[str]:
     """The files of ``ticket``'s run that the results folder keeps, the finishing record last."""
     if ticket.job.kind == "test":
         return [EVALUATION_NAME]
-    weights = [CHECKPOINT_NAME] if with_weights else []
+    weights = [weights_file(Path(ticket.path))] if with_weights else []
     return [CONFIG_NAME, METRICS_NAME, *weights, SUMMARY_NAME]
+
+
+def weights_file(run_dir: Path) -> str:
+    """What a transfer source keeps of its agent: ``networks.pt``, or the checkpoint of a run
+    finished before runs wrote one (``load_networks`` reads either)."""
+    return NETWORKS_NAME if (run_dir / NETWORKS_NAME).is_file() else CHECKPOINT_NAME
 
 
 def keep_run(ticket: Ticket, *, with_weights: bool) -> bool:

@@ -65,15 +65,17 @@ def expand(spec: SuiteSpec) -> list[Job]:
                 base = f"transfer/{transfer.name}/{algorithm}"
                 env_overrides = tuple(o for o in spec.overrides
                                       if override_key(o).startswith("env."))
-                add(Job(id=f"{base}/test/seed{seed}", kind="test", algorithm=algorithm,
-                        condition=transfer.target, seed=seed, frames=0,
-                        overrides=env_overrides, source=source.id, transfer=transfer.name))
-                retrain = _training(spec, "retrain", algorithm, algo_overrides, transfer.target,
-                                    seed, spec.transfer_frames)
-                add(dataclasses.replace(retrain, id=f"{base}/retrain/seed{seed}",
-                                        source=source.id, transfer=transfer.name))
-                add(_training(spec, "scratch", algorithm, algo_overrides, transfer.target, seed,
-                              spec.transfer_frames))
+                if "test" in spec.transfer_modes:
+                    add(Job(id=f"{base}/test/seed{seed}", kind="test", algorithm=algorithm,
+                            condition=transfer.target, seed=seed, frames=0,
+                            overrides=env_overrides, source=source.id, transfer=transfer.name))
+                if "retrain" in spec.transfer_modes:
+                    retrain = _training(spec, "retrain", algorithm, algo_overrides,
+                                        transfer.target, seed, spec.transfer_frames)
+                    add(dataclasses.replace(retrain, id=f"{base}/retrain/seed{seed}",
+                                            source=source.id, transfer=transfer.name))
+                    add(_training(spec, "scratch", algorithm, algo_overrides, transfer.target,
+                                  seed, spec.transfer_frames))
     return list(jobs.values())
 
 

@@ -30,7 +30,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from aac_rl.experiments.grid import Job, expand
 from aac_rl.experiments.spec import SuiteSpec, override_key
-from aac_rl.train.checkpoint import CHECKPOINT_NAME
+from aac_rl.train.checkpoint import CHECKPOINT_NAME, NETWORKS_NAME
 from aac_rl.train.config import Experiment, load_config
 from aac_rl.train.trainer import EVAL_SEED_OFFSET, SOURCE_FRAMES_KEY, SUMMARY_NAME
 
@@ -66,7 +66,7 @@ class Ticket:
     kept: str | None = None
     """The run's folder in the results folder; None without a results folder."""
     weights: str = ""
-    """The folder whose ``checkpoint.pt`` holds the run's final agent, for the transfers built
+    """The folder whose ``networks.pt`` holds the run's trained networks, for the transfers built
     on it: the run folder, or the results folder when only that one has the finished run."""
 
     @property
@@ -134,10 +134,11 @@ def _check_source_weights(job: Job, source: Ticket) -> None:
     """A transfer still to run needs the final agent of a source kept in the results folder
     only (kept without it when no transfer started from it at the time)."""
     kept_only = source.state == "done" and source.weights == source.kept
-    if kept_only and not (Path(source.weights) / CHECKPOINT_NAME).is_file():
+    weights = Path(source.weights)
+    if kept_only and not any((weights / n).is_file() for n in (NETWORKS_NAME, CHECKPOINT_NAME)):
         raise ValueError(
             f"run {job.id}: its source {source.id} finished, but {source.weights} has no "
-            f"{CHECKPOINT_NAME} to start from (it was kept when no transfer needed it); "
+            f"{NETWORKS_NAME} to start from (it was kept when no transfer needed it); "
             f"delete {source.weights} to train the source again"
         )
 

@@ -76,6 +76,8 @@ class TransferSpec:
         return cls(name=name, source=source, target=target, figure=figure, algorithms=algorithms)
 
 
+TRANSFER_MODES = ("test", "retrain")
+"""A transfer's policy tested on its target as it is, or re-trained there (paper Figs. 6-8)."""
 CLAIM_SCORES = ("auc", "final", "retention")
 """Per-seed scores a claim compares (:mod:`aac_rl.experiments.claims`): ``auc`` = the mean
 success rate over all evaluations (sample efficiency: area under the curve), ``final`` = over
@@ -165,6 +167,9 @@ class ClaimSpec:
         used += [("task", t) for t in self.tasks] + [("setting", s) for s in self.settings]
         used += [("transfer", t) for t in self.transfers]
         out = [f"{kind} {name}" for kind, name in used if name not in have[kind]]
+        runs_in = {"test": "test", "retrain": "retrain", "scratch": "retrain"}.get(self.mode)
+        if runs_in is not None and runs_in not in suite.transfer_modes:
+            out.append(f"transfer mode {runs_in}")
         if not self.strata(suite):
             out.append("learning curves" if self.mode == "train" else "transfers")
         if self.trend and len(self.strata(suite)) < 2:
@@ -190,6 +195,11 @@ class SuiteSpec:
     transfers: tuple[TransferSpec, ...] = ()
     transfer_frames: int = 50_000
     """Frames of each re-train and from-scratch run on a transfer target (paper: 5e4)."""
+    transfer_modes: tuple[str, ...] = TRANSFER_MODES
+    """What each transfer runs: ``test`` (the source policy on the target as it is) and
+    ``retrain`` (re-trained there, beside a from-scratch baseline with the same budget). A
+    test costs a few evaluation episodes, a re-train two training runs per seed, so a small
+    machine may run the tests of every transfer first."""
     overrides: tuple[str, ...] = ()
     """Overrides applied to every run after the algorithm's (e.g. smaller networks)."""
     description: str = ""
@@ -208,8 +218,8 @@ class SuiteSpec:
             data,
             {"name", "algorithms", "seeds", "frames"},
             where,
-            optional={"tasks", "settings", "transfers", "transfer_frames", "overrides",
-                      "description", "claims"},
+            optional={"tasks", "settings", "transfers", "transfer_frames", "transfer_modes",
+                      "overrides", "description", "claims"},
         )
         algorithms = data["algorithms"]
         if not isinstance(algorithms, Mapping) or not algorithms:
@@ -244,6 +254,11 @@ class SuiteSpec:
         names = [t.name for t in transfers]
         if len(set(names)) != len(names):
             raise ValueError(f"{where}.transfers: names must be unique, got {names}")
+        modes = tuple(_sequence(data.get("transfer_modes", TRANSFER_MODES),
+                                f"{where}.transfer_modes"))
+        if not modes or len(set(modes)) != len(modes) or not set(modes) <= set(TRANSFER_MODES):
+            raise ValueError(f"{where}.transfer_modes={list(modes)} is invalid: a non-empty list "
+                             f"of distinct modes from {list(TRANSFER_MODES)}")
         if not tasks and not transfers:
             raise ValueError(f"{where}: neither learning curves (tasks x settings) nor transfers; "
                              "the suite would run nothing")
@@ -264,6 +279,7 @@ class SuiteSpec:
             transfers=transfers,
             transfer_frames=_positive_int(data.get("transfer_frames", 50_000),
                                           f"{where}.transfer_frames"),
+            transfer_modes=modes,
             overrides=_overrides(data.get("overrides", ()), f"{where}.overrides",
                                  reserved=GRID_KEYS | {"algo"}),
             description=str(data.get("description", "")),

@@ -35,6 +35,7 @@ from torchrl.objectives import SoftUpdate
 from aac_rl.agents.builders import make_adam
 from aac_rl.agents.networks import make_actor, make_critic
 from aac_rl.agents.observation import make_observation_scaling
+from aac_rl.agents.transfer import start_from, trained_networks
 from aac_rl.hrl.config import AdInfoHRLConfig
 from aac_rl.hrl.loss import AdInfoHRLLoss
 from aac_rl.hrl.option_actor import (
@@ -47,6 +48,10 @@ from aac_rl.hrl.option_network import OptionNetwork
 
 OBSERVATION_KEY = "observation"
 ACTION_KEY = "action"
+
+
+_NETWORKS = ("actor_network_params", "qvalue_network_params", "option_network")
+"""The loss's trained networks; its target actor and critics copy the first two."""
 
 
 class AdInfoHRLAgent:
@@ -248,6 +253,16 @@ class AdInfoHRLAgent:
         self.frames = state["frames"]
         self.updates = state["updates"]
         self.option_updates = state["option_updates"]
+
+    def networks_of(self, state: dict[str, Any]) -> dict[str, Any]:
+        """The trained networks (option policies, critics, option network) in a
+        :meth:`state_dict`: what a transfer starts from (:mod:`aac_rl.agents.transfer`)."""
+        return trained_networks(state, _NETWORKS)
+
+    def load_networks(self, networks: dict[str, Any]) -> None:
+        """Start this freshly built agent from trained ``networks``: the targets become
+        copies of them; optimisers, the option buffer and the schedules stay fresh."""
+        self.load_state_dict(start_from(self.state_dict(), networks, _NETWORKS))
 
 
 def uniform_last_layer_(module: nn.Module, bound: float) -> None:

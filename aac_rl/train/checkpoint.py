@@ -6,6 +6,9 @@ replay buffer is saved, a ``buffer-<frames>/`` folder named by the checkpoint th
 population of several runs keeps the same content for all its members, stacked, in
 ``population.pt`` beside its members' folders; each member's ``checkpoint.pt`` then holds that
 member alone (a population of one, without the buffer).
+A finished run also holds ``networks.pt``: its trained networks alone and the frames they
+were trained for, what a transfer (``init_from``) and ``aac-rl evaluate`` read
+(:mod:`aac_rl.agents.transfer`); a results folder keeps it in place of the checkpoint.
 Everything is written beside its final name and moved into place with an atomic rename, the
 checkpoint last; older buffer folders are deleted only after that. So whatever instant a run is
 killed at, the folder holds one complete, consistent checkpoint.
@@ -17,6 +20,7 @@ import os
 import random
 import re
 import shutil
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -27,6 +31,7 @@ from torchrl.data import ReplayBuffer
 
 CHECKPOINT_NAME = "checkpoint.pt"
 POPULATION_CHECKPOINT_NAME = "population.pt"
+NETWORKS_NAME = "networks.pt"
 
 
 @dataclass
@@ -98,6 +103,40 @@ def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
             "(its networks are not stacked along a run dimension); retrain it with this version"
         )
     return state
+
+
+def save_networks(run_dir: Path, networks: dict[str, Any], frames: int) -> Path:
+    """Write a run's trained ``networks`` (an agent's ``networks_of``) and their ``frames``."""
+    target = run_dir / NETWORKS_NAME
+    tmp = target.with_suffix(".tmp")
+    torch.save({"networks": networks, "frames": frames}, tmp)
+    os.replace(tmp, target)
+    return target
+
+
+def networks_path(path: str | os.PathLike) -> Path:
+    """The file a run's trained networks are read from: ``path`` itself if a file, else the
+    folder's ``networks.pt`` (a finished run) or, failing that, its checkpoint (a run still
+    training: its latest networks)."""
+    path = Path(path)
+    if path.is_file():
+        return path
+    for name in (NETWORKS_NAME, CHECKPOINT_NAME):
+        if (path / name).is_file():
+            return path / name
+    raise FileNotFoundError(f"no {NETWORKS_NAME} or {CHECKPOINT_NAME} in {path}")
+
+
+def load_networks(path: str | os.PathLike, networks_of: Callable[[dict[str, Any]], dict[str, Any]]
+                  ) -> tuple[dict[str, Any], int, Path]:
+    """A run's trained networks, the frames they were trained for and the file read
+    (:func:`networks_path`); a checkpoint's are picked out of its agent by ``networks_of``."""
+    path = networks_path(path)
+    if path.name == NETWORKS_NAME:
+        saved = torch.load(path, weights_only=True, map_location="cpu")
+        return saved["networks"], saved["frames"], path
+    state = load_checkpoint(path)
+    return networks_of(state["agent"]), state["progress"]["frames"], path
 
 
 def restore_replay_buffer(

@@ -1,7 +1,8 @@
 """``aac-rl evaluate``: a trained policy on any env configuration (the paper's "tested").
 
-The agent is rebuilt from the algorithm config saved with the run, its weights loaded from the
-checkpoint, and its deterministic policy evaluated with the same protocol as during training
+The agent is rebuilt from the algorithm config saved with the run, its trained networks loaded
+(from the run's ``networks.pt``, or from a checkpoint: a file, or the folder of a run still
+training), and its deterministic policy evaluated with the same protocol as during training
 (``evaluate_batched``: ``episodes`` episodes seeded from ``seed``, stepped as one batched env).
 The observation is the same 12-D state whatever the number of pegs, so a single-peg policy can
 be tested on the dual or triple task.
@@ -19,15 +20,14 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from aac_rl.envs import PegInHoleConfig, RandomizationConfig
 from aac_rl.train.builders import make_agent, make_agent_env, make_population_eval_env
-from aac_rl.train.checkpoint import checkpoint_path, load_checkpoint
+from aac_rl.train.checkpoint import load_networks, networks_path
 from aac_rl.train.config import Experiment
 from aac_rl.train.evaluation import evaluate_batched
 from aac_rl.train.trainer import SOURCE_FRAMES_KEY
 
 
 def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
-    checkpoint = checkpoint_path(cfg.checkpoint)
-    run_dir = checkpoint.parent
+    run_dir = networks_path(cfg.checkpoint).parent
     trained = Experiment.from_config(OmegaConf.load(run_dir / "config.yaml"))
     if use_run_env:
         env_config, randomization = trained.env, trained.randomization
@@ -40,8 +40,8 @@ def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
     spec_env = make_agent_env(env_config, randomization, None, seed=cfg.seed)
     agent = make_agent(trained.algo, spec_env)
     spec_env.close()
-    state = load_checkpoint(checkpoint)
-    agent.load_state_dict(state["agent"])
+    networks, frames, source = load_networks(cfg.checkpoint, agent.networks_of)
+    agent.load_networks(networks)
     # A run's checkpoint holds a population of one: evaluated as the trainer evaluates it.
     episodes = make_population_eval_env(
         env_config, randomization, agent, seeds=[cfg.seed], episodes=cfg.episodes
@@ -52,8 +52,8 @@ def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
     episodes.close()
     setting = f"{env_config.n_pegs}peg_f{env_config.friction}_c{env_config.clearance_mm}"
     metrics = {
-        "checkpoint": str(checkpoint),
-        SOURCE_FRAMES_KEY: state["progress"]["frames"],
+        "checkpoint": str(source),
+        SOURCE_FRAMES_KEY: frames,
         "n_pegs": env_config.n_pegs,
         "friction": env_config.friction,
         "clearance_mm": env_config.clearance_mm,

@@ -12,8 +12,11 @@ evaluated on that run's own fixed evaluation seeds, all runs' episodes stepped a
 is a population of one; ``seeds=[...]`` trains several seeds as one population.
 
 Each member writes exactly the folder a single run writes (``config.yaml``, ``metrics.jsonl``,
-``summary.json``, logger files, a ``checkpoint.pt`` holding that member alone), so evaluation,
-transfer, plots and suites read a member as a single run. The population's own checkpoint
+``summary.json``, logger files, a ``checkpoint.pt`` holding that member alone and, once it
+has finished, ``networks.pt``, its trained networks), so evaluation, transfer, plots and
+suites read a member as a single run. A transfer (``init_from``) starts each member from its
+source's trained networks with fresh targets, optimisers and counters
+(:mod:`aac_rl.agents.transfer`). The population's own checkpoint
 (all runs stacked, the replay buffer, every member's logger state) is what a resume reads:
 the member's ``checkpoint.pt`` itself when the population is one run in its own folder,
 ``population.pt`` in the population folder otherwise.
@@ -53,9 +56,11 @@ from aac_rl.train.checkpoint import (
     POPULATION_CHECKPOINT_NAME,
     Progress,
     load_checkpoint,
+    load_networks,
     restore_replay_buffer,
     restore_rng,
     save_checkpoint,
+    save_networks,
 )
 from aac_rl.train.config import Experiment
 from aac_rl.train.evaluation import evaluate_batched
@@ -243,7 +248,8 @@ def train_population(
                   population_dir, checkpoint_name, member_dirs)
     bar.close()
     summaries = []
-    for run_dir, source, last_eval in zip(member_dirs, sources, last_evals):
+    for member, (run_dir, source, last_eval) in enumerate(zip(member_dirs, sources, last_evals)):
+        save_networks(run_dir, agent.networks_of(agent.member_state_dict(member)), progress.frames)
         summary = {"frames": progress.frames, "updates": progress.updates, **source, **last_eval}
         summary.update(timers.as_metrics())
         (run_dir / SUMMARY_NAME).write_text(json.dumps(summary, indent=2))
@@ -309,16 +315,17 @@ def _save(
 
 
 def _load_for_transfer(agent: PopulationAgent, sources: Sequence[str]) -> list[dict[str, int]]:
-    """Load each member's source run; returns what each summary records of its source."""
-    states = [load_checkpoint(source) for source in sources]
+    """Start each member from its source run's trained networks (a fine-tuning start:
+    :mod:`aac_rl.agents.transfer`); returns what each summary records of its source."""
+    loaded = [load_networks(source, agent.networks_of) for source in sources]
     try:
-        agent.load_member_state_dicts([state["agent"] for state in states])
+        agent.load_member_networks([networks for networks, _, _ in loaded])
     except (RuntimeError, KeyError, ValueError) as error:
         raise ValueError(
             f"init_from={', '.join(sources)}: the source agent(s) do not fit this run's algo "
             f"config (use the algorithm and network sizes they were trained with): {error}"
         ) from error
-    return [{SOURCE_FRAMES_KEY: state["progress"]["frames"]} for state in states]
+    return [{SOURCE_FRAMES_KEY: frames} for _, frames, _ in loaded]
 
 
 def _resume(

@@ -16,10 +16,9 @@
 # The controller alone on the runs' evaluation episodes (pooled over the 5 seeds; measured with
 # `python benchmarks/eval_baseline.py --experiment study`): single 58 / 51 / 58%, dual
 # 56 / 48 / 54%, triple 60 / 50 / 57% at f05_c1 / f05_c05 / f10_c1 -- every panel has headroom.
-# Not yet run, and the paper protocol (400-300 networks) does not fit this repository's results
-# folder: a transfer source keeps its agent (6-15 MB at 400-300, ~0.3-0.7 MB at 64-64; 60
-# sources), so declare the protocol (e.g. add algo.hidden_sizes=[64,64] to `overrides` below)
-# before running. Order: the f05_c1 curves first ('experiment.settings=[f05_c1]'
+# A transfer source keeps its trained networks in the results folder (networks.pt: 1-4 MB per
+# seed at 400-300; 75 sources ~150 MB). The reduced protocol this repository ran is
+# study_reduced.yaml. Order: the f05_c1 curves first ('experiment.settings=[f05_c1]'
 # 'experiment.transfers=[]', 165 runs), then the transfers, then the other two settings.
 #   aac-rl suite experiment=study 'experiment.settings=[f05_c1]' 'experiment.transfers=[]' jobs=2
 #   aac-rl plot suite_dir=results/study

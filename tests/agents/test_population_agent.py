@@ -157,9 +157,6 @@ def test_a_member_exports_and_reloads_as_a_population_of_one(env, algo):
     with torch.no_grad():
         expected = pair.member_policy(1)(observation.clone())["action"]
         torch.testing.assert_close(one.policy(observation.clone())["action"], expected)
-    again = make_actor_critic_agent(config, env, seeds=[2, 3])
-    again.load_member_state_dicts(members)
-    torch.testing.assert_close(again.state_dict()["loss"], pair.state_dict()["loss"])
     torch.testing.assert_close(stack_member_states(members), pair.state_dict())
 
 
@@ -182,3 +179,43 @@ def test_stacked_critics_are_one_value_operator_per_critic(env):
     assert ring["module", "0", "weight"].shape[:3] == (3, 2, 4)  # [K, critics, runs, ...]
     metrics = agent.update(population_sample(4))
     assert metrics.batch_size == (4,)
+
+
+@pytest.mark.parametrize(("algo", "extra"), [("ddpg", {}), ("td3", {}), ("aac", {}),
+                                             ("aac", {"snapshot_source": "target"})])
+def test_a_transfer_starts_each_run_from_its_sources_networks_with_fresh_targets(
+    env, algo, extra
+):
+    config = tiny_config(algo, num_snapshots=2, **extra) if algo == "aac" else tiny_config(algo)
+    sources = make_actor_critic_agent(config, env, seeds=[0, 1])
+    for step in range(4):  # targets, snapshots and optimisers move away from the networks
+        sources.update(population_sample(2, seed=step))
+    networks = [sources.networks_of(sources.member_state_dict(n)) for n in range(2)]
+    critic = "value_network_params" if algo == "ddpg" else "qvalue_network_params"
+    assert {k.split(".")[0] for k in networks[0]["loss"]} == {"actor_network_params", critic}
+
+    runs = make_actor_critic_agent(config, env, seeds=[5, 6])
+    runs.load_member_networks(networks[::-1])  # run 0 from source 1, run 1 from source 0
+    started = runs.state_dict()
+    for member, source in ((0, 1), (1, 0)):
+        loss = member_state(started, member)["loss"]
+        trained = networks[source]["loss"]
+        for key, value in trained.items():
+            torch.testing.assert_close(loss[key], value, rtol=0, atol=0)
+            for copy in (f"target_{key}", f"snapshot_{key}"):
+                if copy in loss:  # a copy of the trained network, not of the source's copy
+                    torch.testing.assert_close(loss[copy], value.expand_as(loss[copy]))
+    copies = [k for k in started["loss"] if k.startswith(("target_", "snapshot_"))]
+    assert copies and not started["critic_optimizer"]["state"] and started["num_updates"] == 0
+    runs.update(population_sample(2))  # and it trains from there
+
+
+def test_networks_of_another_algorithm_or_size_do_not_load(env):
+    td3 = make_actor_critic_agent(tiny_config("td3"), env, seeds=[0])
+    with pytest.raises(KeyError, match="missing .*value_network_params.*unexpected .*qvalue"):
+        make_actor_critic_agent(tiny_config("ddpg"), env, seeds=[0]).load_member_networks(
+            [td3.networks_of(td3.state_dict())])
+    wider = ActorCriticConfig(algo="td3", hidden_sizes=(64, 32))
+    with pytest.raises(ValueError, match="actor_network_params.*trained shape"):
+        make_actor_critic_agent(wider, env, seeds=[0]).load_networks(td3.networks_of(
+            td3.state_dict()))

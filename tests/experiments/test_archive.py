@@ -19,12 +19,13 @@ def test_a_finished_run_is_kept_without_its_buffer_and_once(tmp_path, small_spec
     results = tmp_path / "results"
     tickets = {t.id: t for t in plan(small_spec, tmp_path / "runs", results_dir=results)}
     source = tickets["train/td3/single_f05_c1/seed0"]
-    run = _run_folder(source, "config.yaml", "metrics.jsonl", "summary.json", "checkpoint.pt")
+    run = _run_folder(source, "config.yaml", "metrics.jsonl", "summary.json", "checkpoint.pt",
+                      "networks.pt")
     (run / "buffer-1000").mkdir()
     assert keep_run(source, with_weights=True)
     kept = results / source.id
     assert sorted(p.name for p in kept.iterdir()) == [
-        "checkpoint.pt", "config.yaml", "metrics.jsonl", "summary.json"]
+        "config.yaml", "metrics.jsonl", "networks.pt", "summary.json"]
     assert (kept / "summary.json").read_text() == f"summary.json of {source.id}"
     assert not keep_run(source, with_weights=True)  # nothing new
 
@@ -32,6 +33,12 @@ def test_a_finished_run_is_kept_without_its_buffer_and_once(tmp_path, small_spec
     _run_folder(curve, "config.yaml", "metrics.jsonl", "summary.json", "checkpoint.pt")
     assert keep_run(curve, with_weights=False)
     assert not (results / curve.id / "checkpoint.pt").exists()
+
+    # A source finished before runs wrote networks.pt keeps its checkpoint in their place.
+    legacy = tickets["train/td3/single_f05_c1/seed1"]
+    _run_folder(legacy, "config.yaml", "metrics.jsonl", "summary.json", "checkpoint.pt")
+    assert keep_run(legacy, with_weights=True)
+    assert (results / legacy.id / "checkpoint.pt").is_file()
 
     test = tickets["transfer/to_dual/td3/test/seed0"]
     _run_folder(test, "evaluation.json")

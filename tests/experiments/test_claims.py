@@ -145,6 +145,9 @@ def test_a_claim_on_what_the_suite_lacks_is_not_judged():
     assert claim(mode="retrain", score="auc").missing(SUITE) == ["transfers"]
     trimmed = dataclasses.replace(SUITE, tasks=("one",))
     assert claim(trend=True).missing(trimmed) == ["two tasks to compare"]
+    tests_only = dataclasses.replace(SUITE, transfer_modes=("test",))
+    assert "transfer mode retrain" in claim(mode="scratch", score="auc").missing(tests_only)
+    assert "transfer mode test" not in claim(mode="test", score="final").missing(tests_only)
 
 
 def test_claims_survive_the_manifest(small_spec, tmp_path):

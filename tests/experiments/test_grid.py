@@ -79,3 +79,14 @@ def test_a_transfer_can_name_the_algorithms_it_transfers():
     assert sum(j.kind == "retrain" for j in jobs) == len(base.seeds)
     # The learning curves are still those of every algorithm.
     assert {j.algorithm for j in jobs if j.kind == "train"} == {"td3", "aac_k2"}
+
+
+def test_a_suite_can_run_the_transfer_tests_alone():
+    jobs = expand(spec(transfer_modes=["test"]))
+    assert {j.kind for j in jobs} == {"train", "test"}
+    assert sum(j.kind == "test" for j in jobs) == 2 * 2 * 2  # transfers x algorithms x seeds
+    retrain_only = expand(spec(transfer_modes=["retrain"]))
+    assert {j.kind for j in retrain_only} == {"train", "retrain", "scratch"}
+    # The runs they share are the same runs, so a suite can do the tests first.
+    shared = {j.id: j for j in expand(spec())}
+    assert all(shared[j.id] == j for j in jobs + retrain_only)

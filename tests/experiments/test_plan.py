@@ -133,7 +133,7 @@ def test_a_run_kept_only_in_the_results_folder_is_finished(tmp_path, small_spec)
     source = plan(small_spec, runs, results_dir=results)[0]
     assert source.kept == str(results / source.id) and source.weights == source.path
     kept = _finished(results, source, small_spec.frames)
-    (kept / "checkpoint.pt").write_text("")
+    (kept / "networks.pt").write_text("")
     tickets = {t.id: t for t in plan(small_spec, runs, results_dir=results)}
     assert tickets[source.id].state == "done"
     assert tickets[source.id].weights == str(kept)
@@ -152,7 +152,7 @@ def test_a_kept_run_is_not_extended_and_not_reused_for_another_experiment(tmp_pa
     results, runs = tmp_path / "results", tmp_path / "runs"
     ticket = plan(small_spec, runs, results_dir=results)[0]
     kept = _finished(results, ticket, small_spec.frames // 2)
-    (kept / "checkpoint.pt").write_text("")  # a source's kept agent: no replay buffer
+    (kept / "networks.pt").write_text("")  # a source's kept networks: no replay buffer
     with pytest.raises(ValueError, match=rf"run {ticket.id}: finished at 500 frames and is now "
                                          "asked for 1000, but only its results folder .* without "
                                          "the replay buffer"):
@@ -167,7 +167,7 @@ def test_a_kept_run_is_not_extended_and_not_reused_for_another_experiment(tmp_pa
 def test_a_transfer_whose_kept_source_has_no_policy_is_an_error(tmp_path, small_spec):
     results, runs = tmp_path / "results", tmp_path / "runs"
     source = plan(small_spec, runs, results_dir=results)[0]
-    _finished(results, source, small_spec.frames)  # kept without its checkpoint.pt
+    _finished(results, source, small_spec.frames)  # kept without its networks.pt
     with pytest.raises(ValueError, match=rf"run transfer/to_dual/td3/test/seed0: its source "
-                                         rf"{source.id} finished, but .* has no checkpoint.pt"):
+                                         rf"{source.id} finished, but .* has no networks.pt"):
         plan(small_spec, runs, results_dir=results)

@@ -25,7 +25,7 @@ def test_valid_preset_keeps_its_order_and_defaults():
     assert list(spec.algorithms) == ["td3", "aac_k2"]
     assert [c.label for c in spec.curves] == ["single_f05_c1", "single_f10_c1"]
     assert spec.transfers[0].figure == "to_dual"  # a transfer is its own figure by default
-    assert spec.transfer_frames == 50_000
+    assert spec.transfer_frames == 50_000 and spec.transfer_modes == ("test", "retrain")
 
 
 @pytest.mark.parametrize(
@@ -53,6 +53,9 @@ def test_valid_preset_keeps_its_order_and_defaults():
                          "target": {"task": "dual", "setting": "f05_c1"},
                          "algorithms": ["td3", "sac"]}]},
          r"experiment.transfers\[0\].algorithms: \['sac'\] not in experiment.algorithms"),
+        ({"transfer_modes": ["test", "scratch"]},
+         r"experiment.transfer_modes=\['test', 'scratch'\] is invalid: .*\['test', 'retrain'\]"),
+        ({"transfer_modes": []}, r"experiment.transfer_modes=\[\] is invalid"),
     ],
 )
 def test_bad_preset_names_the_field(changes, message):

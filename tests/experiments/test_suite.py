@@ -51,12 +51,12 @@ def test_smoke_suite_then_plot_then_nothing_to_redo(tmp_path, capsys):
     assert main(["suite", "experiment=smoke", f"output_dir={suite}", f"results_dir={results}"]) == 0
     assert "16 runs: 16 finished, 0 to resume, 0 to start" in capsys.readouterr().out
 
-    # What the results folder keeps: the small artefacts, the agent of transfer sources only.
+    # What the results folder keeps: the small artefacts, the networks of transfer sources only.
     kept = {str(p.relative_to(results)) for p in results.rglob("*") if p.is_file()}
     # suite.json; 12 training runs x (config, metrics, summary); 4 sources' agents; 4 tests
     assert "suite.json" in kept and len(kept) == 1 + 12 * 3 + 4 + 4
-    assert {p for p in kept if p.endswith("checkpoint.pt")} == {
-        f"train/{a}/single_f05_c1/seed{s}/checkpoint.pt" for a in ("td3", "aac_k2") for s in (0, 1)}
+    assert {p for p in kept if p.endswith(".pt")} == {
+        f"train/{a}/single_f05_c1/seed{s}/networks.pt" for a in ("td3", "aac_k2") for s in (0, 1)}
     assert not any("buffer" in p or "population" in p for p in kept)
 
     # The next session: only the results folder survived.
@@ -77,7 +77,7 @@ def test_smoke_suite_then_plot_then_nothing_to_redo(tmp_path, capsys):
         in listing
     assert main(["suite", "experiment=smoke", f"output_dir={suite}", f"results_dir={results}"]) == 0
     assert "3 done, 13 skipped" in capsys.readouterr().out
-    source = str(results / "train/td3/single_f05_c1/seed0/checkpoint.pt")
+    source = str(results / "train/td3/single_f05_c1/seed0/networks.pt")
     assert json.loads((suite / "transfer/single_to_dual/td3/test/seed0/evaluation.json")
                       .read_text())["checkpoint"] == source
     again = json.loads((results / "transfer/single_to_dual/td3/retrain/seed1/summary.json")
@@ -146,9 +146,9 @@ def test_a_failed_run_blocks_its_dependents_not_the_others(tmp_path):
     assert status[broken.id].status == "failed"
     assert "batch_size=0 is invalid" in status[broken.id].error
     assert status[dependent.id].status == "blocked"
-    # Not blocked: it ran, and failed only because its source has no checkpoint on disk.
+    # Not blocked: it ran, and failed only because its source has no networks on disk.
     assert status[independent.id].status == "failed"
-    assert "no checkpoint" in status[independent.id].error
+    assert "no networks.pt or checkpoint.pt in" in status[independent.id].error
 
 
 @pytest.mark.skipif(importlib.util.find_spec("ray") is not None, reason="Ray is installed")

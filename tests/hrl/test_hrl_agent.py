@@ -181,3 +181,22 @@ def test_learns_pendulum_swing_up():
     with set_exploration_type(ExplorationType.DETERMINISTIC), torch.no_grad():
         returns = [env.rollout(200, agent.policy)["next", "reward"].sum().item() for _ in range(5)]
     assert sum(returns) / len(returns) > -400, returns
+
+
+def test_a_transfer_loads_the_three_networks_and_copies_them_into_the_targets(tiny_agent):
+    source, fresh = tiny_agent(2), tiny_agent(2)
+    with torch.no_grad():  # trained networks: away from their targets and from a fresh agent
+        for param in source.loss.parameters():
+            param.add_(torch.randn_like(param))
+    networks = source.networks_of(source.state_dict())
+    assert {k.split(".")[0] for k in networks["loss"]} == {
+        "actor_network_params", "qvalue_network_params", "option_network"}
+    fresh.load_networks(networks)
+    loaded = fresh.state_dict()
+    for key, value in networks["loss"].items():
+        torch.testing.assert_close(loaded["loss"][key], value, rtol=0, atol=0)
+        if f"target_{key}" in loaded["loss"]:
+            torch.testing.assert_close(loaded["loss"][f"target_{key}"], value, rtol=0, atol=0)
+    assert loaded["updates"] == 0 and not loaded["option_optimizer"]["state"]
+    with pytest.raises(ValueError, match="trained shape"):
+        tiny_agent(4).load_networks(networks)

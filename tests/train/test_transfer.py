@@ -1,27 +1,20 @@
-"""Transfer: a trained agent tested on another task, and re-trained from its checkpoint."""
+"""Transfer: a trained agent tested on another task, and re-trained from its networks."""
 
 import json
 
 import imageio.v2 as imageio
 import torch
 
-from aac_rl.train.checkpoint import load_checkpoint
+from aac_rl.train.checkpoint import load_checkpoint, load_networks
 from aac_rl.train.config import Experiment, load_config
 from aac_rl.train.evaluate_checkpoint import evaluate_checkpoint
 from aac_rl.train.trainer import train
 
 
-def _policy_weights(run_dir):
-    agent_state = load_checkpoint(run_dir)["agent"]
-    return {k: v for k, v in _flatten(agent_state) if "actor" in k}
-
-
-def _flatten(state, prefix=""):
-    for key, value in state.items():
-        if isinstance(value, dict):
-            yield from _flatten(value, f"{prefix}{key}.")
-        elif isinstance(value, torch.Tensor):
-            yield f"{prefix}{key}", value
+def _networks(run_dir):
+    networks, frames, path = load_networks(run_dir, networks_of=None)  # networks.pt: no agent
+    assert path.name == "networks.pt"
+    return networks["loss"], frames
 
 
 def test_single_peg_policy_is_tested_and_retrained_on_the_dual_task(tiny_overrides, tmp_path):
@@ -40,13 +33,27 @@ def test_single_peg_policy_is_tested_and_retrained_on_the_dual_task(tiny_overrid
     assert len(frames) >= 1 and frames[0].shape == (240, 320, 3)
 
     # Fewer frames than a batch: no update happens, so the re-trained run must end with
-    # exactly the source's policy — proof that it was loaded, not re-initialised.
+    # exactly the source's networks — proof that they were loaded, not re-initialised — and
+    # with targets that copy them (a fresh start from the source's networks, not its targets).
     retrain = tiny_overrides(f"init_from={source}", "env=dual", "total_frames=20",
                              "checkpoint_every=20", "eval_every=20", run="retrain")
     summary = train(Experiment.from_config(load_config("train", retrain)))
-    assert summary["updates"] == 0
-    source_weights = _policy_weights(source)
-    retrained_weights = _policy_weights(tmp_path / "retrain")
-    assert source_weights and source_weights.keys() == retrained_weights.keys()
-    for name, value in source_weights.items():
-        torch.testing.assert_close(retrained_weights[name], value, rtol=0, atol=0, msg=name)
+    assert summary["updates"] == 0 and summary["source_frames"] == 200
+    source_networks, frames = _networks(source)
+    retrained_networks, _ = _networks(tmp_path / "retrain")
+    assert frames == 200 and {k.split(".")[0] for k in source_networks} == {
+        "actor_network_params", "qvalue_network_params"}
+    torch.testing.assert_close(retrained_networks, source_networks, rtol=0, atol=0)
+    retrained = load_checkpoint(tmp_path / "retrain")["agent"]["loss"]
+    copies = 0
+    for key, value in source_networks.items():
+        for copy in (f"target_{key}", f"snapshot_{key}"):  # the target actor, AAC's ring
+            if copy in retrained:
+                torch.testing.assert_close(retrained[copy], value.expand_as(retrained[copy]))
+                copies += 1
+    assert copies
+    agent = load_checkpoint(tmp_path / "retrain")["agent"]
+    assert agent["num_updates"] == 0 and not agent["critic_optimizer"]["state"]
+    # The networks are all a transfer needs: a third of the checkpoint.
+    size = (source / "networks.pt").stat().st_size
+    assert size < (source / "checkpoint.pt").stat().st_size / 3
