@@ -20,5 +20,6 @@ settings: [f05_c1]
 seeds: [0, 1, 2]
 frames: 100000
 transfer_frames: 10000
+transfer_modes: [test, retrain]   # [test]: the tests alone (a re-train costs two runs per seed)
 transfers:
   - {name: single_clearance, source: {task: single, setting: f05_c1}, target: {task: single, setting: f05_c05}}

@@ -18,6 +18,7 @@ algorithms:
 seeds: [0, 1, 2, 3, 4]
 frames: 100000
 transfer_frames: 50000
+transfer_modes: [test, retrain]   # [test]: the tests alone (a re-train costs two runs per seed)
 transfers:
   # Figs. 6(b,c) and 7(b,c), and the same for the single-peg task: one figure per task.
   - {name: single_clearance, figure: single, source: {task: single, setting: f05_c1}, target: {task: single, setting: f05_c05}}

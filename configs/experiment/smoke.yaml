@@ -15,6 +15,7 @@ settings: [f05_c1]
 seeds: [0, 1]
 frames: 400
 transfer_frames: 200
+transfer_modes: [test, retrain]   # [test]: the tests alone (a re-train costs two runs per seed)
 transfers:
   - {name: single_to_dual, source: {task: single, setting: f05_c1}, target: {task: dual, setting: f05_c1}}
 overrides:

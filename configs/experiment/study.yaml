@@ -46,6 +46,7 @@ settings: [f05_c1, f05_c05, f10_c1]
 seeds: [0, 1, 2, 3, 4]
 frames: 100000
 transfer_frames: 50000
+transfer_modes: [test, retrain]   # [test]: the tests alone (a re-train costs two runs per seed)
 transfers:
   # Figs. 6(b,c) and 7(b,c): dual and triple, trained at f05_c1.
   - {name: dual_clearance, figure: dual, algorithms: &transferred [ddpg, td3, aac_k5, aac_k5_target, adinfohrl_o4], source: {task: search_dual, setting: f05_c1}, target: {task: search_dual, setting: f05_c05}}
