@@ -4,6 +4,7 @@ start schedule, the final-layer initialisation, and the preset that combines the
 import numpy as np
 import pytest
 import torch
+from pendulum_samples import pendulum_sample
 from tensordict import TensorDict
 from torch import nn
 from torchrl.data import LazyTensorStorage, ReplayBuffer
@@ -104,22 +105,6 @@ def test_option_loss_ignores_the_advantage_only_with_inverse_density_weights(
 # ----------------------------------------------------------------------------- minibatches
 
 
-def _sample(rows: int) -> TensorDict:
-    return TensorDict(
-        {
-            "observation": torch.randn(rows, 3),
-            "action": torch.rand(rows, 1) * 4 - 2,
-            "next": {
-                "observation": torch.randn(rows, 3),
-                "reward": torch.randn(rows, 1),
-                "done": torch.zeros(rows, 1, dtype=torch.bool),
-                "terminated": torch.zeros(rows, 1, dtype=torch.bool),
-            },
-        },
-        batch_size=[rows],
-    )
-
-
 def _recording(agent: AdInfoHRLAgent) -> dict[str, list[torch.Tensor]]:
     """Wraps the loss's critic and policy losses to record the observations each one sees."""
     seen: dict[str, list[torch.Tensor]] = {"critic": [], "policy": []}
@@ -143,7 +128,7 @@ def test_separate_policy_batch_has_its_own_rows(pendulum):
         100, 400, 500)
     agent = make_adinfohrl_agent(config, pendulum)
     seen = _recording(agent)
-    sample = _sample(config.replay_sample_size)
+    sample = pendulum_sample(config.replay_sample_size)
     metrics = [agent.update(sample) for _ in range(2)]
     assert [len(x) for x in seen["critic"]] == [100, 100]
     assert [len(x) for x in seen["policy"]] == [400]  # policy_delay 2: one option-policy step
@@ -151,7 +136,7 @@ def test_separate_policy_batch_has_its_own_rows(pendulum):
     torch.testing.assert_close(seen["policy"][0], sample["observation"][100:])
     assert metrics[1]["option_fraction"].sum() == pytest.approx(1.0)
     with pytest.raises(ValueError, match="replay_sample_size=500"):
-        agent.update(_sample(100))
+        agent.update(pendulum_sample(100))
 
 
 def test_default_policy_step_reuses_the_critics_sample(pendulum):
@@ -160,7 +145,7 @@ def test_default_policy_step_reuses_the_critics_sample(pendulum):
     agent = make_adinfohrl_agent(config, pendulum)
     seen = _recording(agent)
     for _ in range(2):
-        agent.update(_sample(32))
+        agent.update(pendulum_sample(32))
     torch.testing.assert_close(seen["policy"][0], seen["critic"][1])
 
 
@@ -221,7 +206,7 @@ def test_option_network_trains_at_learning_starts_then_every_option_update_every
                              init_random_frames=100, learning_starts=20,
                              option_update_every=50, option_update_iters=1, option_batch_size=4)
     agent = make_adinfohrl_agent(config, pendulum)
-    batch = _sample(10)
+    batch = pendulum_sample(10)
     batch["option"] = torch.zeros(10, dtype=torch.int64)
     batch["option_logits"] = torch.zeros(10, config.num_options)
     batch["option_action"] = batch["action"]

@@ -4,6 +4,7 @@ import math
 
 import pytest
 import torch
+from pendulum_samples import pendulum_sample
 from tensordict import TensorDict
 from torchrl.envs import GymEnv
 
@@ -61,26 +62,10 @@ def loss(tiny_agent):
     return tiny_agent(NUM_OPTIONS).loss
 
 
-def _sample(batch: int = 32, terminated: bool = False) -> TensorDict:
-    return TensorDict(
-        {
-            "observation": torch.randn(batch, 3),
-            "action": torch.rand(batch, 1) * 4 - 2,
-            "next": {
-                "observation": torch.randn(batch, 3),
-                "reward": torch.randn(batch, 1),
-                "done": torch.full((batch, 1), terminated),
-                "terminated": torch.full((batch, 1), terminated),
-            },
-        },
-        batch_size=[batch],
-    )
-
-
 def test_terminal_target_is_the_reward_and_others_bootstrap(loss):
-    sample = _sample(terminated=True)
+    sample = pendulum_sample(terminated=True)
     torch.testing.assert_close(loss.target_value(sample), sample["next", "reward"].squeeze(-1))
-    sample = _sample(terminated=False)
+    sample = pendulum_sample(terminated=False)
     assert not torch.allclose(loss.target_value(sample), sample["next", "reward"].squeeze(-1))
 
 
@@ -89,7 +74,7 @@ def test_critic_target_draws_the_next_option_from_the_gating_softmax(loss):
     with torch.no_grad():  # spread the target Q1 values so that the softmax is far from uniform
         loss.target_qvalue_network_params["module", "2", "weight"].mul_(60.0)
     draws = 4000
-    sample = _sample(1).expand(draws).clone()
+    sample = pendulum_sample(1).expand(draws).clone()
     targets = loss.target_value(sample)
 
     next_observation, reward = sample["next", "observation"][:1], sample["next", "reward"][0]
@@ -120,7 +105,7 @@ def test_critic_target_draws_the_next_option_from_the_gating_softmax(loss):
 
 
 def test_value_loss_trains_only_the_critics(loss):
-    loss.value_loss(_sample())[0].backward()
+    loss.value_loss(pendulum_sample())[0].backward()
     critic_grads = [p.grad for p in loss.qvalue_network_params.parameters()]
     assert all(g is not None and g.abs().sum() > 0 for g in critic_grads)
     assert all(p.grad is None for p in loss.actor_network_params.parameters())
@@ -133,7 +118,7 @@ def test_each_head_learns_only_from_the_samples_assigned_to_it(loss):
     with torch.no_grad():
         final.weight.zero_()
         final.bias.copy_(torch.tensor([0.0, 0.0, 5.0, 0.0]))
-    actor_loss, metadata = loss.actor_loss(_sample())
+    actor_loss, metadata = loss.actor_loss(pendulum_sample())
     actor_loss.backward()
     torch.testing.assert_close(metadata["option_fraction"], torch.tensor([0.0, 0.0, 1.0, 0.0]))
     grads = [p.grad for p in loss.actor_network_params.parameters()]
@@ -144,7 +129,7 @@ def test_each_head_learns_only_from_the_samples_assigned_to_it(loss):
 
 
 def test_option_loss_reaches_only_the_option_network(loss):
-    sample = _sample(50)
+    sample = pendulum_sample(50)
     loss.add_advantage(sample)
     assert sample["advantage"].shape == (50,)
     sample["behaviour_log_prob"] = torch.zeros(50)
@@ -200,7 +185,7 @@ def test_authors_code_objective_learns_uncertain_assignments():
 
 
 def test_forward_returns_the_critic_and_option_policy_losses(loss):
-    out = loss(_sample())
+    out = loss(pendulum_sample())
     assert out["loss_qvalue"].shape == out["loss_actor"].shape == ()
     assert out["loss_qvalue"].requires_grad and out["loss_actor"].requires_grad
     assert set(loss.out_keys) <= set(out.keys())
