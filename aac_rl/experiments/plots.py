@@ -9,6 +9,7 @@ target's budget).
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +21,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from aac_rl.experiments.results import Curves  # noqa: E402
+
+TITLE_WIDTH = 45
+"""Characters per line of a panel title (three panels side by side)."""
 
 LINESTYLES = {"train": "-", "retrain": "-", "scratch": "--", "test": ":"}
 
@@ -85,7 +89,8 @@ def plot_panels(
             ax.plot(frames, mean, LINESTYLES[series.kind], color=color,
                     label=f"{series.label} (n={values.shape[0]})")
             ax.fill_between(frames, low, high, color=color, alpha=0.2, linewidth=0)
-        ax.set_title(panel.title, fontsize=10)
+        # Wrapped: a transfer's title (name, source -> target) is wider than its panel.
+        ax.set_title(textwrap.fill(panel.title, TITLE_WIDTH), fontsize=10)
         ax.set_yscale(y_scale(metric))
         ax.set_xlabel("frames")
         ax.grid(alpha=0.3)
