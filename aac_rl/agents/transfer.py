@@ -5,8 +5,8 @@ a source run learnt, not from where its optimiser was: the source's online netwo
 critics, adInfoHRL's option network) are loaded into a fresh agent, every target network and
 AAC critic snapshot starts as a copy of the network it follows — the state a run is built in —
 and the optimisers, the exploration schedule and the update counters start afresh, as in a
-fine-tuning from published weights. So the networks alone (~1-4 MB per run at 400-300, a third
-of a checkpoint or less) are all a transfer reads, and sources trained for different numbers
+fine-tuning from published weights. So the networks alone (1-4 MB per run at 400-300, a quarter
+to a tenth of a checkpoint) are all a transfer reads, and sources trained for different numbers
 of updates can be re-trained side by side in one population.
 
 Both functions work on an agent's ``state_dict`` (a population of one's, for a population

@@ -8,8 +8,8 @@ the transfers read:
 
 - a training run: ``config.yaml``, ``metrics.jsonl`` and ``summary.json``;
 - a training run that a transfer starts from: its ``networks.pt`` too (its trained networks
-  alone, ~1-4 MB at 400-300, where the checkpoint with targets, AAC's snapshots and optimiser
-  states is 6-15 MB), which is all ``init_from`` and ``aac-rl evaluate`` read
+  alone, 1-4 MB at 400-300, where the checkpoint with targets, AAC's snapshots and optimiser
+  states is 4-16 MB), which is all ``init_from`` and ``aac-rl evaluate`` read
   (:mod:`aac_rl.agents.transfer`), so a re-train or a test read from the results folder is the
   one read from the run folder;
 - a test: ``evaluation.json``.
@@ -28,7 +28,7 @@ import shutil
 from pathlib import Path
 
 from aac_rl.experiments.plan import EVALUATION_NAME, Ticket
-from aac_rl.train.checkpoint import CHECKPOINT_NAME, NETWORKS_NAME
+from aac_rl.train.checkpoint import NETWORKS_FILES
 from aac_rl.train.trainer import METRICS_NAME, SUMMARY_NAME
 
 CONFIG_NAME = "config.yaml"
@@ -43,9 +43,9 @@ def kept_files(ticket: Ticket, *, with_weights: bool) -> list[str]:
 
 
 def weights_file(run_dir: Path) -> str:
-    """What a transfer source keeps of its agent: ``networks.pt``, or the checkpoint of a run
-    finished before runs wrote one (``load_networks`` reads either)."""
-    return NETWORKS_NAME if (run_dir / NETWORKS_NAME).is_file() else CHECKPOINT_NAME
+    """What a transfer source keeps of its agent: the file its networks are read from
+    (``networks.pt``, or the checkpoint of a run finished before runs wrote one)."""
+    return next((n for n in NETWORKS_FILES if (run_dir / n).is_file()), NETWORKS_FILES[-1])
 
 
 def keep_run(ticket: Ticket, *, with_weights: bool) -> bool:

@@ -30,7 +30,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from aac_rl.experiments.grid import Job, expand
 from aac_rl.experiments.spec import SuiteSpec, override_key
-from aac_rl.train.checkpoint import CHECKPOINT_NAME, NETWORKS_NAME
+from aac_rl.train.checkpoint import CHECKPOINT_NAME, NETWORKS_FILES, NETWORKS_NAME
 from aac_rl.train.config import Experiment, load_config
 from aac_rl.train.trainer import EVAL_SEED_OFFSET, SOURCE_FRAMES_KEY, SUMMARY_NAME
 
@@ -131,11 +131,11 @@ def _finished_folder(path: Path, kept: Path | None, record: str) -> Path | None:
 
 
 def _check_source_weights(job: Job, source: Ticket) -> None:
-    """A transfer still to run needs the final agent of a source kept in the results folder
-    only (kept without it when no transfer started from it at the time)."""
+    """A transfer still to run needs the trained networks of a source kept in the results
+    folder only (kept without them when no transfer started from it at the time)."""
     kept_only = source.state == "done" and source.weights == source.kept
     weights = Path(source.weights)
-    if kept_only and not any((weights / n).is_file() for n in (NETWORKS_NAME, CHECKPOINT_NAME)):
+    if kept_only and not any((weights / n).is_file() for n in NETWORKS_FILES):
         raise ValueError(
             f"run {job.id}: its source {source.id} finished, but {source.weights} has no "
             f"{NETWORKS_NAME} to start from (it was kept when no transfer needed it); "

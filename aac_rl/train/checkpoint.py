@@ -32,6 +32,10 @@ from torchrl.data import ReplayBuffer
 CHECKPOINT_NAME = "checkpoint.pt"
 POPULATION_CHECKPOINT_NAME = "population.pt"
 NETWORKS_NAME = "networks.pt"
+NETWORKS_FILES = (NETWORKS_NAME, CHECKPOINT_NAME)
+"""Where a run folder's trained networks are read from, in order: a finished run's
+``networks.pt``, else its checkpoint (a run still training, or one finished before runs wrote
+``networks.pt``)."""
 
 
 @dataclass
@@ -116,15 +120,14 @@ def save_networks(run_dir: Path, networks: dict[str, Any], frames: int) -> Path:
 
 def networks_path(path: str | os.PathLike) -> Path:
     """The file a run's trained networks are read from: ``path`` itself if a file, else the
-    folder's ``networks.pt`` (a finished run) or, failing that, its checkpoint (a run still
-    training: its latest networks)."""
+    first of :data:`NETWORKS_FILES` in the folder."""
     path = Path(path)
     if path.is_file():
         return path
-    for name in (NETWORKS_NAME, CHECKPOINT_NAME):
+    for name in NETWORKS_FILES:
         if (path / name).is_file():
             return path / name
-    raise FileNotFoundError(f"no {NETWORKS_NAME} or {CHECKPOINT_NAME} in {path}")
+    raise FileNotFoundError(f"no {' or '.join(NETWORKS_FILES)} in {path}")
 
 
 def load_networks(path: str | os.PathLike, networks_of: Callable[[dict[str, Any]], dict[str, Any]]

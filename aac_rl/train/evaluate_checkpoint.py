@@ -42,7 +42,7 @@ def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
     spec_env.close()
     networks, frames, source = load_networks(cfg.checkpoint, agent.networks_of)
     agent.load_networks(networks)
-    # A run's checkpoint holds a population of one: evaluated as the trainer evaluates it.
+    # The agent is a population of one: evaluated as the trainer evaluates it.
     episodes = make_population_eval_env(
         env_config, randomization, agent, seeds=[cfg.seed], episodes=cfg.episodes
     )
