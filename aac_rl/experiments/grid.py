@@ -7,11 +7,18 @@ from-scratch baselines of the transfer targets, and
 ``transfer/<transfer>/<algorithm>/{test,retrain}/seed<k>`` for the transferred policies. So a
 re-run of a suite finds every run it already did, two transfers with the same target share one
 baseline, and a suite with both learning curves and transfers trains each source once.
+
+A from-scratch baseline on a target the suite also draws learning curves on is not run at all:
+it is the first ``transfer_frames`` frames of those curves' runs (:func:`runs_of`). Nothing the
+trainer does before a frame depends on the run's total, so a run trained for more frames passes
+through the very run a shorter one is (``tests/train/test_trainer.py`` checks it bit for bit);
+that halves the training runs of a transfer to a target with learning curves.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -34,7 +41,8 @@ class Job:
     """The env the run trains or is tested on (a transfer's target for transfer jobs)."""
     seed: int
     frames: int
-    """Frames trained; 0 for a test."""
+    """Frames trained (a from-scratch baseline read from a learning curve: the frames read);
+    0 for a test."""
     overrides: tuple[str, ...]
     """``aac-rl train`` overrides (without the folders, which are known only at plan time);
     for a test, the ``env.*`` overrides its env shares with the training runs."""
@@ -74,9 +82,28 @@ def expand(spec: SuiteSpec) -> list[Job]:
                                         transfer.target, seed, spec.transfer_frames)
                     add(dataclasses.replace(retrain, id=f"{base}/retrain/seed{seed}",
                                             source=source.id, transfer=transfer.name))
-                    add(_training(spec, "scratch", algorithm, algo_overrides, transfer.target,
-                                  seed, spec.transfer_frames))
+                    if not _curves_are_baseline(spec, transfer.target):
+                        add(_training(spec, "scratch", algorithm, algo_overrides,
+                                      transfer.target, seed, spec.transfer_frames))
     return list(jobs.values())
+
+
+def runs_of(jobs: Sequence[Job], spec: SuiteSpec, kind: JobKind, algorithm: str,
+            condition: Condition, transfer: str | None = None) -> list[Job]:
+    """The runs of one group of curves: ``algorithm``'s ``kind`` runs on ``condition`` (of
+    ``transfer``, for tests and re-trains). A from-scratch baseline on a learning curve's
+    condition is that curve's runs, each as a job of ``transfer_frames`` frames."""
+    if kind == "scratch" and _curves_are_baseline(spec, condition):
+        return [dataclasses.replace(job, kind="scratch", frames=spec.transfer_frames)
+                for job in runs_of(jobs, spec, "train", algorithm, condition)]
+    return [j for j in jobs
+            if (j.kind, j.algorithm, j.condition, j.transfer) == (kind, algorithm, condition,
+                                                                   transfer)]
+
+
+def _curves_are_baseline(spec: SuiteSpec, target: Condition) -> bool:
+    """Whether the learning curves on ``target`` pass through the from-scratch baseline there."""
+    return target in spec.curves and spec.frames >= spec.transfer_frames
 
 
 def _training(spec: SuiteSpec, kind: JobKind, algorithm: str, algo_overrides: tuple[str, ...],

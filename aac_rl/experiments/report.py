@@ -18,7 +18,7 @@ from typing import Any
 
 from aac_rl.envs import PAPER_SETTINGS
 from aac_rl.experiments.claims import claims_section, judge
-from aac_rl.experiments.grid import Job, expand
+from aac_rl.experiments.grid import Job, expand, runs_of
 from aac_rl.experiments.manifest import read_manifest
 from aac_rl.experiments.plots import Panel, Series, plot_panels
 from aac_rl.experiments.results import load_curves, load_tests
@@ -107,9 +107,8 @@ def make_report(config: ReportConfig, spec: SuiteSpec | None = None) -> list[Pat
 
     def group(label: str, algorithm: str, kind: str, condition: Condition,
               transfer: str | None = None) -> _Group:
-        key = (kind, algorithm, condition, transfer)
         return _Group(label, algorithm, kind,
-                      [j for j in jobs if (j.kind, j.algorithm, j.condition, j.transfer) == key])
+                      runs_of(jobs, spec, kind, algorithm, condition, transfer))
 
     def section(title: str, groups: list[_Group]) -> Panel:
         panel, rows = _panel(title, groups, suite_dir, config, span=spec.transfer_frames)
@@ -240,8 +239,7 @@ def _claim_loader(claim: ClaimSpec, spec: SuiteSpec, jobs: Sequence[Job], suite_
             conditions = [(transfer.target, None if claim.mode == "scratch" else stratum)]
         out = []
         for condition, transfer_name in conditions:
-            selected = [j for j in jobs if (j.kind, j.algorithm, j.condition, j.transfer)
-                        == (claim.mode, algorithm, condition, transfer_name)]
+            selected = runs_of(jobs, spec, claim.mode, algorithm, condition, transfer_name)
             if not selected:
                 return None
             curves = (load_tests(suite_dir, selected, (SUCCESS,)) if claim.mode == "test" else

@@ -40,16 +40,17 @@ class Curves:
 def load_curves(suite_dir: Path, jobs: Sequence[Job], metrics: Sequence[str], *,
                 max_frames: int | None = None) -> Curves | None:
     """The curves of ``jobs`` (training runs of one group); None while none has evaluated.
-    With ``max_frames``, only the evaluations up to it, and a run that got there counts as
-    finished."""
+    Each run is read up to its job's frames (a from-scratch baseline read from a longer
+    learning curve: its first ``transfer_frames``), and with ``max_frames`` up to that; a run
+    that got there counts as finished."""
     runs = []
     for job in jobs:
         path = Path(suite_dir) / job.id / METRICS_NAME
         rows = [json.loads(line) for line in path.read_text().splitlines()] if path.exists() else []
-        finished = (Path(suite_dir) / job.id / SUMMARY_NAME).is_file()
-        if max_frames is not None:
-            finished = finished or any(row["frames"] >= max_frames for row in rows)
-            rows = [row for row in rows if row["frames"] <= max_frames]
+        limit = job.frames if max_frames is None else min(job.frames, max_frames)
+        finished = ((Path(suite_dir) / job.id / SUMMARY_NAME).is_file()
+                    or any(row["frames"] >= limit for row in rows))
+        rows = [row for row in rows if row["frames"] <= limit]
         if rows:
             runs.append((job, rows, finished))
     if not runs:

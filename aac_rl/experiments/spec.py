@@ -57,8 +57,9 @@ class TransferSpec:
     """Transfers that share a figure are drawn as its panels (the paper groups them so)."""
     algorithms: tuple[str, ...] = ()
     """Labels of the suite's algorithms whose policies are transferred; empty = all of them.
-    A transfer costs two training runs per algorithm and seed (re-train, from scratch), so a
-    small machine may afford it for some algorithms only."""
+    A transfer costs a re-train per algorithm and seed (and a from-scratch run where the suite
+    has no learning curve on the target), so a small machine may afford it for some
+    algorithms only."""
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], where: str) -> TransferSpec:
@@ -198,8 +199,9 @@ class SuiteSpec:
     transfer_modes: tuple[str, ...] = TRANSFER_MODES
     """What each transfer runs: ``test`` (the source policy on the target as it is) and
     ``retrain`` (re-trained there, beside a from-scratch baseline with the same budget). A
-    test costs a few evaluation episodes, a re-train two training runs per seed, so a small
-    machine may run the tests of every transfer first."""
+    test costs a few evaluation episodes, a re-train one or two training runs per seed (the
+    baseline is a learning curve's start where the suite has one), so a small machine may run
+    the tests of every transfer first."""
     overrides: tuple[str, ...] = ()
     """Overrides applied to every run after the algorithm's (e.g. smaller networks)."""
     description: str = ""

@@ -7,8 +7,9 @@
 # `aac_k5` snapshots the online critic, the paper's text) and adInfoHRL as its official code
 # ran (algo=adinfohrl_authors_code, docs/hrl.md): 11 algorithms x 3 tasks x 3 settings x 5 seeds
 # = 495 runs. Transfers (Figs. 6-8): policies trained at f05_c1 tested and re-trained (5e4
-# frames) at clearance 0.5 mm, at friction 1.0 and on more pegs, beside from-scratch runs, for
-# DDPG, TD3, AAC K = 5 (both snapshot sources) and adInfoHRL O = 4: 500 more. The seeds of
+# frames) at clearance 0.5 mm, at friction 1.0 and on more pegs, for DDPG, TD3, AAC K = 5
+# (both snapshot sources) and adInfoHRL O = 4: 350 more; their from-scratch baselines are the
+# first 5e4 frames of the learning curves on the targets. The seeds of
 # each (algorithm, task, setting) train as one population. Every actor's output layer starts
 # at zero (the untrained policy is the controller, the baseline all curves start from) --
 # adinfohrl_o4_authors' option heads too, in place of the official U(+-3e-3); its critic and
@@ -46,7 +47,7 @@ settings: [f05_c1, f05_c05, f10_c1]
 seeds: [0, 1, 2, 3, 4]
 frames: 100000
 transfer_frames: 50000
-transfer_modes: [test, retrain]   # [test]: the tests alone (a re-train costs two runs per seed)
+transfer_modes: [test, retrain]   # [test]: the tests alone (a re-train costs a training run per seed)
 transfers:
   # Figs. 6(b,c) and 7(b,c): dual and triple, trained at f05_c1.
   - {name: dual_clearance, figure: dual, algorithms: &transferred [ddpg, td3, aac_k5, aac_k5_target, adinfohrl_o4], source: {task: search_dual, setting: f05_c1}, target: {task: search_dual, setting: f05_c05}}

@@ -1,7 +1,7 @@
 """The grid: every run once, deterministic folders, sources before what is built on them."""
 
-from aac_rl.experiments.grid import expand
-from aac_rl.experiments.spec import SuiteSpec
+from aac_rl.experiments.grid import expand, runs_of
+from aac_rl.experiments.spec import Condition, SuiteSpec
 
 
 def spec(**changes):
@@ -90,3 +90,24 @@ def test_a_suite_can_run_the_transfer_tests_alone():
     # The runs they share are the same runs, so a suite can do the tests first.
     shared = {j.id: j for j in expand(spec())}
     assert all(shared[j.id] == j for j in jobs + retrain_only)
+
+
+def test_a_baseline_on_a_learning_curves_condition_is_read_off_those_curves():
+    """A transfer to a condition with learning curves runs no from-scratch baseline: the
+    curves' first transfer_frames frames are that run."""
+    single_to_dual = {"name": "s2d", "source": {"task": "single", "setting": "f05_c1"},
+                      "target": {"task": "dual", "setting": "f05_c1"}}
+    shared = spec(tasks=["single", "dual"], transfers=[single_to_dual])
+    jobs = expand(shared)
+    assert "scratch" not in {j.kind for j in jobs}
+    dual = Condition("dual", "f05_c1")
+    baseline = runs_of(jobs, shared, "scratch", "td3", dual)
+    assert [(j.id, j.kind, j.frames) for j in baseline] == [
+        (f"train/td3/dual_f05_c1/seed{seed}", "scratch", 500) for seed in (0, 1)]
+    # Without curves there, or with curves shorter than the re-train, the baseline is run.
+    for separate in (spec(transfers=[single_to_dual]),
+                     spec(tasks=["single", "dual"], transfers=[single_to_dual], frames=400)):
+        jobs = expand(separate)
+        assert [j.id for j in runs_of(jobs, separate, "scratch", "td3", dual)] == [
+            f"scratch/td3/dual_f05_c1/seed{seed}" for seed in (0, 1)]
+        assert all(j.frames == 500 for j in runs_of(jobs, separate, "scratch", "td3", dual))

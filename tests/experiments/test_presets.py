@@ -22,8 +22,8 @@ RUNS = {  # as in docs/experiments.md, Presets
     "paper_single": 36,
     "hole_search": 15,
     "search_pegs": 45,
-    "study": 995,
-    "study_reduced": 995,
+    "study": 845,
+    "study_reduced": 845,
 }
 COMPOSED_HERE = ("smoke", "paper_single", "hole_search", "search_pegs")  # others take ~1 min
 SEARCH_TASKS = {"search_single": 1, "search_dual": 2, "search_triple": 3}  # preset -> pegs

@@ -1,11 +1,15 @@
 """`aac-rl plot` on a synthetic suite folder: figures, table, partial runs."""
 
+import dataclasses
+
 import matplotlib.image
 import numpy as np
 import pytest
+from synthetic_suite import write_synthetic_suite
 
 from aac_rl.experiments.plots import mean_and_band, y_scale
 from aac_rl.experiments.report import ReportConfig, make_report
+from aac_rl.experiments.spec import TransferSpec
 
 
 def test_report_figures_and_table(synthetic_suite, tmp_path):
@@ -51,6 +55,25 @@ def test_report_figures_and_table(synthetic_suite, tmp_path):
     assert "| td3 re-trained | 3 | 500 |" in transfer
     assert "| aac_k2 from scratch | 3 | 500 |" in transfer
     assert "aac_k2 tested" not in transfer
+
+
+def test_a_baseline_on_a_learning_curves_condition_is_read_off_those_curves(small_spec, tmp_path):
+    """A transfer to a setting the suite draws curves on has no scratch runs: its from-scratch
+    baseline is those curves cut at transfer_frames (500 of 1000 frames)."""
+    to_f10 = TransferSpec.from_dict({"name": "to_f10",
+                                     "source": {"task": "single", "setting": "f05_c1"},
+                                     "target": {"task": "single", "setting": "f10_c1"}}, "t")
+    spec = dataclasses.replace(small_spec, transfers=(to_f10,))
+    suite = write_synthetic_suite(spec, tmp_path / "suite")
+    assert not (suite / "scratch").exists()
+    out = tmp_path / "report_out"
+    make_report(ReportConfig.from_dict({"suite_dir": str(suite), "output_dir": str(out),
+                                        "final_window": 1, "bootstrap_resamples": 100}))
+    transfer = (out / "results.md").read_text().split("## Transfers")[1]
+    # aac_k2's curves at 500 frames: half of their finals 0.5, 0.7, 0.9, all three finished.
+    assert "| aac_k2 from scratch | 3 | 500 | 0.35 ± 0.08 |" in transfer
+    # td3's seed 2 is still running (300 frames): cut to the evaluations all seeds have.
+    assert "| td3 from scratch | 3 (2 finished) | 300 |" in transfer
 
 
 def test_report_of_a_folder_that_is_not_a_suite(tmp_path):

@@ -81,6 +81,27 @@ def test_killed_and_resumed_run_equals_uninterrupted_run(
     assert _eval_summary(resumed) == _eval_summary(whole)
 
 
+@pytest.mark.parametrize(
+    ("settings", "members", "short"),
+    [
+        (("algo=td3", "seeds=[0,1]"), ("seed0", "seed1"), 150),  # a population, cut mid-segment
+        (("algo=adinfohrl",), ("",), 100),  # a single run, cut on a checkpoint
+    ],
+)
+def test_a_longer_run_passes_through_the_shorter_one(
+    settings, members, short, tiny_overrides, tmp_path
+):
+    """Nothing before a frame depends on total_frames: a suite reads a from-scratch baseline
+    off the first frames of a longer learning curve with the same config."""
+    _run(tiny_overrides(*settings, "eval_every=50", "total_frames=300", run="long"))
+    _run(tiny_overrides(*settings, "eval_every=50", f"total_frames={short}", run="short"))
+    for member in members:
+        shorter = _evals(tmp_path / "short" / member)
+        assert [e["frames"] for e in shorter] == list(range(50, short + 1, 50))
+        longer = [e for e in _evals(tmp_path / "long" / member) if e["frames"] <= short]
+        assert shorter == longer
+
+
 def test_each_evaluation_row_carries_the_learning_means_since_the_last(tiny_overrides, tmp_path):
     _run(tiny_overrides("algo=td3", "logger=csv", run="means"))
     rows = _evals(tmp_path / "means")
