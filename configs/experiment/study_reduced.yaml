@@ -13,7 +13,7 @@
 # "Protocol"), while at 400-300 TD3 recovers to 80% by 8e3 frames. Whether 1.5e4 frames is
 # enough is measured, not assumed: the report's "settled" column and the claims' `retention`
 # say which curves have settled. Cost (measured, docs/RESULTS.md): see "What was run".
-#   aac-rl suite experiment=study_reduced 'experiment.settings=[f05_c1]' 'experiment.transfers=[]' jobs=2
+#   aac-rl suite experiment=study_reduced 'experiment.settings=[f05_c1]' 'experiment.transfer_modes=[test]' jobs=2
 #   aac-rl plot suite_dir=results/study_reduced
 defaults:
   - study
