@@ -1,10 +1,11 @@
-"""Learning-curve figures in the paper's layout: a row of panels, mean over seeds ± std band.
+"""Learning-curve figures in the paper's layout: a grid of panels, mean over seeds ± std band.
 
-One function draws every figure of the report: a learning-curve figure has one panel per
-setting and one series per algorithm; a transfer figure has one panel per transfer and, per
-algorithm (one colour), the re-trained run (solid), the from-scratch baseline (dashed) and the
-tested source policy (dotted, flat: a fixed policy does not change with the frames of the
-target's budget).
+One function draws every figure of the report: a learning-curve figure is one row, a panel per
+setting and a series (colour) per algorithm; a transfer figure has a row per transfer and a
+panel per algorithm, each with the re-trained run (solid), the from-scratch baseline (dashed)
+and the tested source policy (dotted, flat: a fixed policy does not change with the frames of
+the target's budget) — the three ways to the target side by side, which is what a transfer
+figure is read for.
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ from aac_rl.experiments.results import Curves  # noqa: E402
 
 TITLE_WIDTH = 45
 """Characters per line of a panel title (three panels side by side)."""
+PANEL_SIZE = (4.2, 3.0)
+"""Inches per panel (width, height)."""
 
 LINESTYLES = {"train": "-", "retrain": "-", "scratch": "--", "test": ":"}
 
@@ -64,49 +67,63 @@ def y_scale(metric: str) -> str:
 
 
 def plot_panels(
-    panels: Sequence[Panel],
+    rows: Sequence[Sequence[Panel]],
     metric: str,
     path: Path,
     *,
     title: str,
     bounds: tuple[float, float] | None = None,
+    color_order: Sequence[str] = (),
 ) -> Path:
-    """Draw ``panels`` side by side, ``metric`` (mean ± std over seeds, the band clipped to
-    ``bounds``) against frames."""
-    keys = list(dict.fromkeys(s.color_key for p in panels for s in p.series))
+    """Draw ``rows`` of panels, ``metric`` (mean ± std over seeds, the band clipped to
+    ``bounds``) against frames; one legend for the figure, a colour per series key, given out
+    in ``color_order`` first (the same colour for a key in every figure), then as they come."""
+    keys = list(dict.fromkeys([*color_order,
+                               *(s.color_key for row in rows for p in row for s in p.series)]))
     colors = dict(zip(keys, plt.get_cmap("tab10").colors * (len(keys) // 10 + 1)))
-    width = max(4.2 * len(panels), 6.0)
-    fig, axes = plt.subplots(1, len(panels), figsize=(width, 3.6), squeeze=False, sharey=True)
-    for ax, panel in zip(axes[0], panels):
-        for series in panel.series:
-            values = series.curves[metric]
-            frames = series.curves.frames
-            if series.kind == "test":
-                frames = np.array([0.0, series.span or 1.0])
-                values = np.repeat(values, 2, axis=1)
-            mean, low, high = mean_and_band(values, bounds)
-            color = colors[series.color_key]
-            ax.plot(frames, mean, LINESTYLES[series.kind], color=color,
-                    label=f"{series.label} (n={values.shape[0]})")
-            ax.fill_between(frames, low, high, color=color, alpha=0.2, linewidth=0)
-        # Wrapped: a transfer's title (name, source -> target) is wider than its panel.
-        ax.set_title(textwrap.fill(panel.title, TITLE_WIDTH), fontsize=10)
-        ax.set_yscale(y_scale(metric))
-        ax.set_xlabel("frames")
-        ax.grid(alpha=0.3)
-        ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
-    axes[0][0].set_ylabel(metric)
+    n_rows, n_columns = len(rows), max(len(row) for row in rows)
+    width = max(PANEL_SIZE[0] * n_columns, 6.0)
+    fig, axes = plt.subplots(n_rows, n_columns, figsize=(width, PANEL_SIZE[1] * n_rows + 0.6),
+                             squeeze=False, sharey=True)
+    for axes_row, row in zip(axes, rows):
+        for ax in axes_row[len(row):]:
+            ax.set_visible(False)  # a shorter row than the widest
+        for ax, panel in zip(axes_row, row):
+            _draw_panel(ax, panel, metric, colors, bounds)
+        axes_row[0].set_ylabel(metric)
     handles: dict[str, object] = {}
-    for ax in axes[0]:
+    for ax in axes.flat:
         for handle, label in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(label, handle)
     columns = max(1, min(len(handles), int(width // 2.4)))
     fig.legend(list(handles.values()), list(handles), loc="lower center", fontsize=8,
                ncol=columns, bbox_to_anchor=(0.5, 0.0))
     fig.suptitle(title)
-    rows = -(-len(handles) // columns)
-    fig.tight_layout(rect=(0, 0.055 * rows + 0.03, 1, 1))
+    legend_rows = -(-len(handles) // columns)
+    height = fig.get_figheight()
+    fig.tight_layout(rect=(0, (0.2 * legend_rows + 0.1) / height, 1, 1))
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def _draw_panel(ax, panel: Panel, metric: str, colors: dict[str, object],
+                bounds: tuple[float, float] | None) -> None:
+    for series in panel.series:
+        values = series.curves[metric]
+        frames = series.curves.frames
+        if series.kind == "test":
+            frames = np.array([0.0, series.span or 1.0])
+            values = np.repeat(values, 2, axis=1)
+        mean, low, high = mean_and_band(values, bounds)
+        color = colors[series.color_key]
+        ax.plot(frames, mean, LINESTYLES[series.kind], color=color,
+                label=f"{series.label} (n={values.shape[0]})")
+        ax.fill_between(frames, low, high, color=color, alpha=0.2, linewidth=0)
+    # Wrapped: a transfer's title (name, source -> target) is wider than its panel.
+    ax.set_title(textwrap.fill(panel.title, TITLE_WIDTH), fontsize=10)
+    ax.set_yscale(y_scale(metric))
+    ax.set_xlabel("frames")
+    ax.grid(alpha=0.3)
+    ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))

@@ -12,7 +12,7 @@ and that of a running one shows what is there so far.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -125,7 +125,8 @@ def make_report(config: ReportConfig, spec: SuiteSpec | None = None) -> list[Pat
                     [group(a, a, "train", condition) for a in spec.algorithms])
             for condition in (Condition(task, setting) for setting in spec.settings)
         ]
-        figures += _figures(panels, config.metrics, out, f"curves_{task}", f"{task} peg-in-hole")
+        figures += _figures([panels], config.metrics, out, f"curves_{task}",
+                            f"{task} peg-in-hole")
         aggregate, profile = _aggregate(task, panels, config, out)
         lines.extend(aggregate)
         figures += profile
@@ -142,8 +143,8 @@ def make_report(config: ReportConfig, spec: SuiteSpec | None = None) -> list[Pat
             ])
             for t in spec.transfers if t.figure == figure
         ]
-        figures += _figures(panels, config.metrics, out, f"transfer_{figure}",
-                            f"transfer: {figure}")
+        figures += _figures(per_algorithm_rows(panels), config.metrics, out, f"transfer_{figure}",
+                            f"transfer: {figure}", color_order=tuple(MODE_LABELS))
 
     if spec.claims:
         lines.extend(claims_section(
@@ -198,13 +199,32 @@ def _plot_profiles(profiles: Mapping[str, Any], bands: Mapping[str, Any], path: 
     plt.close(fig)
 
 
-def _figures(panels: Sequence[Panel], metrics: Sequence[str], out: Path, stem: str, title: str
-             ) -> list[Path]:
-    if not any(panel.series for panel in panels):
+def _figures(rows: Sequence[Sequence[Panel]], metrics: Sequence[str], out: Path, stem: str,
+             title: str, color_order: Sequence[str] = ()) -> list[Path]:
+    if not any(panel.series for row in rows for panel in row):
         return []  # nothing evaluated yet
-    return [plot_panels(panels, metric, out / f"{stem}_{metric.split('/')[-1]}.png", title=title,
-                        bounds=(0.0, 1.0) if metric == SUCCESS else None)
+    return [plot_panels(rows, metric, out / f"{stem}_{metric.split('/')[-1]}.png", title=title,
+                        bounds=(0.0, 1.0) if metric == SUCCESS else None,
+                        color_order=color_order)
             for metric in metrics]
+
+
+def per_algorithm_rows(transfers: Sequence[Panel]) -> list[list[Panel]]:
+    """A transfer figure's grid: a row per transfer, a panel per algorithm holding its three
+    ways to the target, coloured by way (series key: the mode). A transfer none of whose
+    policies has been tested or re-trained yet is left out: its from-scratch baseline alone
+    shows nothing of the transfer."""
+    rows = []
+    for transfer in transfers:
+        if all(s.kind == "scratch" for s in transfer.series):
+            continue
+        by_algorithm: dict[str, list[Series]] = {}
+        for s in transfer.series:
+            by_algorithm.setdefault(s.color_key, []).append(
+                replace(s, label=MODE_LABELS[s.kind], color_key=s.kind))
+        rows.append([Panel(f"{algorithm} — {transfer.title}", series)
+                     for algorithm, series in by_algorithm.items()])
+    return rows
 
 
 def _panel(title: str, groups: Sequence[_Group], suite_dir: Path, config: ReportConfig, *,

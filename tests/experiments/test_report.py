@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 from synthetic_suite import write_synthetic_suite
 
-from aac_rl.experiments.plots import mean_and_band, y_scale
-from aac_rl.experiments.report import ReportConfig, make_report
+from aac_rl.experiments.plots import Panel, Series, mean_and_band, y_scale
+from aac_rl.experiments.report import ReportConfig, make_report, per_algorithm_rows
+from aac_rl.experiments.results import Curves
 from aac_rl.experiments.spec import TransferSpec
 
 
@@ -131,3 +132,25 @@ def test_plot_reports_a_folder_against_a_named_preset(synthetic_suite, tmp_path)
 def test_critic_estimates_are_drawn_on_a_symlog_axis():
     assert y_scale("train/pred_value") == y_scale("train/target_value") == "symlog"
     assert y_scale("eval/success_rate") == y_scale("train/loss_critic") == "linear"
+
+
+def test_a_transfer_figure_puts_each_algorithms_three_ways_in_one_panel():
+    """A row per transfer, a panel per algorithm, coloured by way; a transfer with only its
+    from-scratch baseline (nothing transferred yet) gets no row."""
+    curves = Curves(np.arange(1.0, 3.0), {"eval/success_rate": np.zeros((2, 2))}, (0, 1), 2)
+
+    def transfer(title, ways):
+        return Panel(title, [Series(f"{a} {kind}", curves, a, kind=kind, span=2)
+                             for a, kind in ways])
+
+    rows = per_algorithm_rows([
+        transfer("to_dual", [("td3", "test"), ("td3", "retrain"), ("td3", "scratch"),
+                             ("aac_k2", "retrain"), ("aac_k2", "scratch")]),
+        transfer("to_triple", [("td3", "scratch"), ("aac_k2", "scratch")]),
+    ])
+    assert [[panel.title for panel in row] for row in rows] == [
+        ["td3 — to_dual", "aac_k2 — to_dual"]]
+    td3, aac = rows[0]
+    assert [(s.label, s.color_key) for s in td3.series] == [
+        ("tested", "test"), ("re-trained", "retrain"), ("from scratch", "scratch")]
+    assert [s.label for s in aac.series] == ["re-trained", "from scratch"]
