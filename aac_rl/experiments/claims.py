@@ -1,10 +1,11 @@
 """Verdicts on the paper's claims: does group A score higher than group B, at these seeds?
 
 A claim (:class:`~aac_rl.experiments.spec.ClaimSpec`, the ``claims:`` of an experiment preset)
-names two disjoint groups of algorithms and a per-seed score. It is judged on each *stratum* --
-a task of the learning curves, its settings pooled, or a transfer's target -- by the
-probability of improvement P(A > B): the chance that a run of A scores higher than a run of B
-of the same setting (ties count half; rliable's Mann-Whitney estimate), with the runs of all
+names two groups of algorithms -- disjoint, or run two ways on a transfer's target (e.g. the
+same algorithms re-trained against from scratch) -- and a per-seed score. It is judged on each
+*stratum* -- a task of the learning curves, its settings pooled, or a transfer's target -- by
+the probability of improvement P(A > B): the chance that a run of A scores higher than a run
+of B of the same setting (ties count half; rliable's Mann-Whitney estimate), with the runs of all
 algorithms of a group pooled, and its percentile confidence interval from rliable's
 stratified independent bootstrap (:func:`~aac_rl.experiments.stats.improvement_estimate`):
 
@@ -43,9 +44,10 @@ from aac_rl.experiments.tables import SUCCESS, TableOptions, format_estimate, ma
 
 CONFIRMED, CONTRADICTED, UNDECIDED = "confirmed", "contradicted", "undecided"
 
-Load = Callable[[str, str], Sequence[Curves] | None]
-"""(algorithm, stratum) -> the finished curves of that algorithm there, one per pooled setting
-(a transfer: one), or None where they are not all there."""
+Load = Callable[[str, str, str], Sequence[Curves] | None]
+"""(algorithm, stratum, mode) -> the finished curves of that algorithm's runs of that mode
+(train, test, retrain, scratch) there, one per pooled setting (a transfer: one), or None where
+they are not all there."""
 
 
 def seed_scores(curves: Curves, score: str, window: int) -> np.ndarray:
@@ -119,9 +121,10 @@ def judge(claim: ClaimSpec, suite: SuiteSpec, load: Load, options: TableOptions
     boot = dict(resamples=options.bootstrap_resamples, confidence=options.confidence,
                 seed=options.seed)
     results, not_run, matrices = [], [], {}
+    better_mode, than_mode = claim.modes
     for stratum in strata:
-        groups = [_group_scores(claim, names, stratum, load, options)
-                  for names in (claim.better, claim.than)]
+        groups = [_group_scores(claim, names, mode, stratum, load, options)
+                  for names, mode in ((claim.better, better_mode), (claim.than, than_mode))]
         if any(g is None for g in groups):
             not_run.append(stratum)
             continue
@@ -129,9 +132,9 @@ def judge(claim: ClaimSpec, suite: SuiteSpec, load: Load, options: TableOptions
         estimate = improvement_estimate(better, than, **boot)
         matrices[stratum] = (better, than)
         pairs = {(a, b): improvement_estimate(
-                     _group_scores(claim, [a], stratum, load, options)[0],
-                     _group_scores(claim, [b], stratum, load, options)[0], **boot)
-                 for a in claim.better for b in claim.than}
+                     _group_scores(claim, [a], better_mode, stratum, load, options)[0],
+                     _group_scores(claim, [b], than_mode, stratum, load, options)[0], **boot)
+                 for a, b in claim.pairs()}
         results.append(StratumResult(stratum, min(better_frames, than_frames),
                                      float(better.mean()), float(than.mean()), estimate,
                                      verdict(estimate, 0.5), pairs))
@@ -147,13 +150,13 @@ def judge(claim: ClaimSpec, suite: SuiteSpec, load: Load, options: TableOptions
     return ClaimResult(claim, tuple(results), tuple(not_run), trend, final)
 
 
-def _group_scores(claim: ClaimSpec, names: Sequence[str], stratum: str, load: Load,
+def _group_scores(claim: ClaimSpec, names: Sequence[str], mode: str, stratum: str, load: Load,
                   options: TableOptions) -> tuple[np.ndarray, float] | None:
-    """The pooled ``(runs, settings)`` scores of the algorithms ``names`` on ``stratum`` and
-    the smallest budget among them; None if any of them is missing there."""
+    """The pooled ``(runs, settings)`` scores of the algorithms ``names``' ``mode`` runs on
+    ``stratum`` and the smallest budget among them; None if any of them is missing there."""
     blocks, frames = [], []
     for name in names:
-        per_setting = load(name, stratum)
+        per_setting = load(name, stratum, mode)
         if per_setting is None:
             return None
         scores = [seed_scores(c, claim.score, options.final_window) for c in per_setting]
@@ -170,20 +173,25 @@ def claims_section(results: Sequence[ClaimResult], options: TableOptions) -> lis
     for result in results:
         claim = result.claim
         lines.append(f"### {claim.name}: **{result.verdict}**\n")
+        better_mode, than_mode = claim.modes
+        runs = ("" if better_mode == "train" else f" ({better_mode} runs)" if
+                better_mode == than_mode else f" ({better_mode} runs vs {than_mode} runs)")
         lines.append(f"{claim.text} -- *{', '.join(claim.better)}* vs *{', '.join(claim.than)}*,"
-                     f" score `{claim.score}`" + (f" ({claim.mode} runs)" if claim.mode != "train"
-                                                  else "") + ".\n")
+                     f" score `{claim.score}`{runs}.\n")
         if result.strata:
             rows = [[r.stratum, f"{r.frames:.0f}", f"{r.better_mean:.3f}", f"{r.than_mean:.3f}",
                      format_estimate(r.improvement), r.verdict] for r in result.strata]
             lines.append(markdown_table(
                 ["on", "frames", "better: mean score", "than: mean score",
                  f"P(better > than) [{level} CI]", "verdict"], rows))
-            if len(claim.better) * len(claim.than) > 1:
-                pairs = list(result.strata[0].pairs)
+            pairs = list(result.strata[0].pairs)
+            if len(pairs) > 1:
+                ways = ("", "") if claim.than_mode is None else (f" {better_mode}",
+                                                                 f" {than_mode}")
                 lines.append(markdown_table(
                     ["pair", *(r.stratum for r in result.strata)],
-                    [[f"{a} > {b}", *(format_estimate(r.pairs[(a, b)]) for r in result.strata)]
+                    [[f"{a}{ways[0]} > {b}{ways[1]}",
+                      *(format_estimate(r.pairs[(a, b)]) for r in result.strata)]
                      for a, b in pairs]))
         if result.trend is not None:
             estimate, trend_verdict = result.trend

@@ -246,23 +246,23 @@ def _panel(title: str, groups: Sequence[_Group], suite_dir: Path, config: Report
 
 def _claim_loader(claim: ClaimSpec, spec: SuiteSpec, jobs: Sequence[Job], suite_dir: Path,
                   config: ReportConfig):
-    """``load(algorithm, stratum)`` for :func:`~aac_rl.experiments.claims.judge`: the success
-    curves of the algorithm's runs on a task's settings (or a transfer's target), only where
-    every seed of every one of them has finished."""
+    """``load(algorithm, stratum, mode)`` for :func:`~aac_rl.experiments.claims.judge`: the
+    success curves of the algorithm's runs on a task's settings (or a transfer's target), only
+    where every seed of every one of them has finished."""
     transfers = {t.name: t for t in spec.transfers}
 
-    def load(algorithm: str, stratum: str):
-        if claim.mode == "train":
+    def load(algorithm: str, stratum: str, mode: str):
+        if mode == "train":
             conditions = [(Condition(stratum, s), None) for s in claim.settings or spec.settings]
         else:
             transfer = transfers[stratum]
-            conditions = [(transfer.target, None if claim.mode == "scratch" else stratum)]
+            conditions = [(transfer.target, None if mode == "scratch" else stratum)]
         out = []
         for condition, transfer_name in conditions:
-            selected = runs_of(jobs, spec, claim.mode, algorithm, condition, transfer_name)
+            selected = runs_of(jobs, spec, mode, algorithm, condition, transfer_name)
             if not selected:
                 return None
-            curves = (load_tests(suite_dir, selected, (SUCCESS,)) if claim.mode == "test" else
+            curves = (load_tests(suite_dir, selected, (SUCCESS,)) if mode == "test" else
                       load_curves(suite_dir, selected, (SUCCESS,), max_frames=config.max_frames))
             if curves is None or curves.finished < len(selected):
                 return None

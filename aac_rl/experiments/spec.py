@@ -91,7 +91,10 @@ CLAIM_MODES = ("train", "test", "retrain", "scratch")
 class ClaimSpec:
     """A claim of the paper the suite can decide: the ``better`` algorithms score higher than
     the ``than`` ones, judged separately on each task (learning curves, pooled over
-    ``settings``) or on each transfer's target (``mode`` test / retrain / scratch).
+    ``settings``) or on each transfer's target (``mode`` test / retrain / scratch). On a
+    transfer's target the two groups may be run in different ways (``than_mode``), so that
+    one algorithm can be set against itself: re-trained against from scratch asks whether a
+    transferred policy is worth starting from.
 
     Its form is validated with the suite; the names it uses are checked when it is judged,
     so that a suite trimmed on the command line (``~experiment.algorithms.ddpg``) still runs,
@@ -104,6 +107,8 @@ class ClaimSpec:
     than: tuple[str, ...]
     score: str
     mode: str = "train"
+    than_mode: str | None = None
+    """How the ``than`` group's runs were made, if not as the ``better`` group's (``mode``)."""
     tasks: tuple[str, ...] = ()
     """Learning-curve tasks to judge on (``mode: train``); empty = all of the suite's."""
     settings: tuple[str, ...] = ()
@@ -117,7 +122,7 @@ class ClaimSpec:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], where: str) -> ClaimSpec:
         _require_keys(data, {"name", "text", "better", "than", "score"}, where,
-                      optional={"mode", "tasks", "settings", "transfers", "trend"})
+                      optional={"mode", "than_mode", "tasks", "settings", "transfers", "trend"})
 
         def names(key: str, required: bool = False) -> tuple[str, ...]:
             items = tuple(_name(v, f"{where}.{key}")
@@ -127,16 +132,25 @@ class ClaimSpec:
             return items
 
         better, than = names("better", required=True), names("than", required=True)
-        if set(better) & set(than):
-            raise ValueError(f"{where}: {sorted(set(better) & set(than))} both in better and "
-                             "than; a claim compares two disjoint groups")
         score, mode = data["score"], data.get("mode", "train")
+        than_mode = data.get("than_mode") or None
         if score not in CLAIM_SCORES:
             raise ValueError(f"{where}.score={score!r} is invalid; allowed: {CLAIM_SCORES}")
         if mode not in CLAIM_MODES:
             raise ValueError(f"{where}.mode={mode!r} is invalid; allowed: {CLAIM_MODES}")
-        if mode == "test" and score != "final":
-            raise ValueError(f"{where}.score={score!r} with mode test: a test is one "
+        transfer_modes = tuple(m for m in CLAIM_MODES if m != "train")
+        if than_mode is not None and (mode == "train" or than_mode not in transfer_modes):
+            raise ValueError(f"{where}.than_mode={than_mode!r} is invalid with mode {mode}; "
+                             f"allowed: one of {transfer_modes}, with mode one of them too "
+                             "(the two groups are judged on the same transfer targets)")
+        if than_mode == mode:
+            than_mode = None
+        if than_mode is None and set(better) & set(than):
+            raise ValueError(f"{where}: {sorted(set(better) & set(than))} both in better and "
+                             "than; a claim compares two disjoint groups (or one run two "
+                             "ways: than_mode)")
+        if "test" in (mode, than_mode) and score != "final":
+            raise ValueError(f"{where}.score={score!r} with a test: a test is one "
                              "evaluation; allowed: final")
         if mode == "train" and data.get("transfers"):
             raise ValueError(f"{where}.transfers is for the transfer modes; mode is train")
@@ -150,8 +164,21 @@ class ClaimSpec:
             raise ValueError(f"{where}.trend: a trend needs at least two "
                              f"{'tasks' if mode == 'train' else 'transfers'}, got {list(listed)}")
         return cls(name=_name(data["name"], f"{where}.name"), text=str(data["text"]),
-                   better=better, than=than, score=score, mode=mode, tasks=names("tasks"),
+                   better=better, than=than, score=score, mode=mode, than_mode=than_mode,
+                   tasks=names("tasks"),
                    settings=names("settings"), transfers=names("transfers"), trend=trend)
+
+    @property
+    def modes(self) -> tuple[str, str]:
+        """How the ``better`` and the ``than`` group's runs were made."""
+        return self.mode, self.than_mode or self.mode
+
+    def pairs(self) -> list[tuple[str, str]]:
+        """The (better, than) algorithm pairs reported beside the pooled verdict: every pair,
+        or, for one group run two ways, each algorithm against itself."""
+        if self.than_mode is not None and self.better == self.than:
+            return [(a, a) for a in self.better]
+        return [(a, b) for a in self.better for b in self.than]
 
     def strata(self, suite: SuiteSpec) -> tuple[str, ...]:
         """What the claim is judged on one by one: tasks, or transfers (the suite's, in its
@@ -168,9 +195,10 @@ class ClaimSpec:
         used += [("task", t) for t in self.tasks] + [("setting", s) for s in self.settings]
         used += [("transfer", t) for t in self.transfers]
         out = [f"{kind} {name}" for kind, name in used if name not in have[kind]]
-        runs_in = {"test": "test", "retrain": "retrain", "scratch": "retrain"}.get(self.mode)
-        if runs_in is not None and runs_in not in suite.transfer_modes:
-            out.append(f"transfer mode {runs_in}")
+        runs_in = {"test": "test", "retrain": "retrain", "scratch": "retrain"}
+        for mode in dict.fromkeys(runs_in[m] for m in self.modes if m in runs_in):
+            if mode not in suite.transfer_modes:
+                out.append(f"transfer mode {mode}")
         if not self.strata(suite):
             out.append("learning curves" if self.mode == "train" else "transfers")
         if self.trend and len(self.strata(suite)) < 2:

@@ -117,3 +117,11 @@ claims:
     than: [ddpg, td3, aac_k5]
     score: auc
     mode: retrain
+  # What a transfer is for: does starting from the trained policy beat starting afresh?
+  - name: transfer_beats_scratch
+    text: "A transferred policy re-trained on the new task learns faster than the same algorithm from scratch (paper Figs. 6-8: re-trained beside from-scratch curves)"
+    better: *transferred
+    than: *transferred
+    score: auc
+    mode: retrain
+    than_mode: scratch

@@ -18,7 +18,7 @@ from aac_rl.experiments.claims import (
 from aac_rl.experiments.manifest import read_manifest, write_manifest
 from aac_rl.experiments.report import ReportConfig, make_report
 from aac_rl.experiments.results import Curves
-from aac_rl.experiments.spec import ClaimSpec, SuiteSpec
+from aac_rl.experiments.spec import ClaimSpec, SuiteSpec, TransferSpec
 from aac_rl.experiments.stats import Estimate
 from aac_rl.experiments.tables import SUCCESS, TableOptions
 
@@ -61,9 +61,10 @@ def test_verdicts():
 
 
 def _loader(table):
-    """``load`` from {(algorithm, stratum): [per-setting success arrays]}; missing -> None."""
-    def load(algorithm, stratum):
-        found = table.get((algorithm, stratum))
+    """``load`` from {(algorithm, stratum[, mode]): [per-setting success arrays]} (without a
+    mode: any mode's runs); missing -> None."""
+    def load(algorithm, stratum, mode):
+        found = table.get((algorithm, stratum, mode), table.get((algorithm, stratum)))
         return None if found is None else [curves(s) for s in found]
     return load
 
@@ -126,6 +127,11 @@ def test_trend_is_judged_on_the_change_of_the_probability():
     ({"trend": True, "tasks": ["one"]}, "a trend needs at least two tasks"),
     ({"trend": "yes"}, "claim.trend='yes' is invalid"),
     ({"better": []}, "claim.better must name at least one algorithm"),
+    ({"than_mode": "scratch"}, "claim.than_mode='scratch' is invalid with mode train"),
+    ({"mode": "retrain", "score": "auc", "than_mode": "train"},
+     "claim.than_mode='train' is invalid with mode retrain"),
+    ({"than": ["a"], "mode": "retrain", "than_mode": "retrain"}, "both in better and than"),
+    ({"mode": "retrain", "than_mode": "test", "score": "auc"}, "a test is one evaluation"),
 ])
 def test_claim_validation_names_the_field(fields, message):
     with pytest.raises(ValueError, match=message):
@@ -150,10 +156,34 @@ def test_a_claim_on_what_the_suite_lacks_is_not_judged():
     assert "transfer mode test" not in claim(mode="test", score="final").missing(tests_only)
 
 
+def test_one_group_run_two_ways_is_set_against_itself():
+    """Re-trained against from scratch: each algorithm's pair is itself, the pooled estimate
+    compares the modes' runs."""
+    two_ways = claim(better=["a", "b"], than=["a", "b"], score="auc", mode="retrain",
+                     than_mode="scratch")
+    suite = dataclasses.replace(SUITE, transfers=(TransferSpec.from_dict(
+        {"name": "t", "source": {"task": "one", "setting": "s1"},
+         "target": {"task": "two", "setting": "s1"}}, "t"),))
+    assert two_ways.pairs() == [("a", "a"), ("b", "b")]
+    assert two_ways.missing(suite) == []
+    assert two_ways.missing(dataclasses.replace(suite, transfer_modes=("test",))) == [
+        "transfer mode retrain"]
+    table = {("a", "t", "retrain"): [HIGH], ("a", "t", "scratch"): [LOW],
+             ("b", "t", "retrain"): [HIGH], ("b", "t", "scratch"): [HIGH]}
+    result = judge(two_ways, suite, _loader(table), OPTIONS)
+    stratum = result.strata[0]
+    assert stratum.pairs[("a", "a")].point == 1.0 and stratum.pairs[("b", "b")].point == 0.5
+    # pooled: a re-trained run beats every one of a's from-scratch runs and half of b's
+    assert stratum.improvement.point == pytest.approx(0.5 * 1.0 + 0.5 * 0.5)
+    assert claim(mode="retrain", score="auc", than_mode="retrain").than_mode is None
+
+
 def test_claims_survive_the_manifest(small_spec, tmp_path):
     spec = dataclasses.replace(small_spec, claims=(ClaimSpec.from_dict(
         {"name": "aac_wins", "text": "AAC beats TD3", "better": ["aac_k2"], "than": ["td3"],
-         "score": "auc", "trend": False}, "claim"),))
+         "score": "auc", "trend": False}, "claim"), ClaimSpec.from_dict(
+        {"name": "transfer_pays", "text": "re-trained beats from scratch", "better": ["td3"],
+         "than": ["td3"], "score": "auc", "mode": "retrain", "than_mode": "scratch"}, "claim")))
     write_manifest(spec, tmp_path)
     assert read_manifest(tmp_path) == spec
 
@@ -166,6 +196,10 @@ def test_report_gives_each_claim_a_verdict(synthetic_suite, small_spec, tmp_path
         # both re-trained the same way (finals depend on the seed only): P = 0.5
         {"name": "retrained", "text": "AAC re-trains better", "better": ["aac_k2"],
          "than": ["td3"], "score": "final", "mode": "retrain"},
+        # the synthetic re-trains and from-scratch runs have the same curves: P = 0.5
+        {"name": "transfer_pays", "text": "re-training beats starting afresh",
+         "better": ["aac_k2", "td3"], "than": ["aac_k2", "td3"], "score": "auc",
+         "mode": "retrain", "than_mode": "scratch"},
     ])
     write_manifest(dataclasses.replace(small_spec, claims=claims), synthetic_suite)
     out = tmp_path / "report"
@@ -176,3 +210,7 @@ def test_report_gives_each_claim_a_verdict(synthetic_suite, small_spec, tmp_path
     assert "### retrained: **undecided**" in text
     row = next(line for line in text.splitlines() if line.startswith("| to_dual |"))
     assert "| 0.50 [" in row and row.endswith("| undecided |")
+    two_ways = text.split("### transfer_pays")[1]
+    assert "score `auc` (retrain runs vs scratch runs)" in two_ways
+    assert "| aac_k2 retrain > aac_k2 scratch | 0.50 [" in two_ways
+    assert "aac_k2 retrain > td3 scratch" not in two_ways
