@@ -24,6 +24,7 @@ RUNS = {  # as in docs/experiments.md, Presets
     "search_pegs": 45,
     "study": 845,
     "study_reduced": 845,
+    "study_paper_frames": 55,
 }
 COMPOSED_HERE = ("smoke", "paper_single", "hole_search", "search_pegs")  # others take ~1 min
 SEARCH_TASKS = {"search_single": 1, "search_dual": 2, "search_triple": 3}  # preset -> pegs

@@ -1,0 +1,21 @@
+# The study's two-peg panel (paper Fig. 4(a): search_dual at friction 0.5 / clearance 1 mm) at
+# the paper's 1e5 frames per curve, everything else as in study_reduced.yaml -- so the first
+# 1.5e4 frames of each curve are the reduced protocol's curve, seed for seed (nothing the
+# trainer does before a frame depends on the run's total frames), and the 8.5e4 frames after
+# them say whether the reduced protocol stopped before the curves settled and whether its
+# ranking holds. A population of 5 TD3 seeds costs ~1.7 h of one core here; the whole panel
+# (11 algorithms, 55 runs) ~30 h. Run here for TD3 (docs/RESULTS.md, "The paper's frames"):
+#   aac-rl suite experiment=study_paper_frames '~experiment.algorithms.ddpg' ... (all but td3)
+#   aac-rl plot suite_dir=results/study_paper_frames
+defaults:
+  - study_reduced
+  - _self_
+name: study_paper_frames
+description: >-
+  The study's two-peg panel (paper Fig. 4(a), search_dual at f05_c1) at the paper's protocol:
+  400-300 networks, 1e5 frames per curve, evaluation every 1e3 frames on 10 fixed episodes per
+  seed, 5 seeds, 1e3 random-action frames; no transfers.
+frames: 100000
+tasks: [search_dual]
+settings: [f05_c1]
+transfers: []
