@@ -80,8 +80,10 @@ def expand(spec: SuiteSpec) -> list[Job]:
                 if "retrain" in spec.transfer_modes:
                     retrain = _training(spec, "retrain", algorithm, algo_overrides,
                                         transfer.target, seed, spec.transfer_frames)
-                    add(dataclasses.replace(retrain, id=f"{base}/retrain/seed{seed}",
-                                            source=source.id, transfer=transfer.name))
+                    add(dataclasses.replace(
+                        retrain, id=f"{base}/retrain/seed{seed}", source=source.id,
+                        transfer=transfer.name,
+                        overrides=(*retrain.overrides, *transfer.retrain_overrides)))
                     if not _curves_are_baseline(spec, transfer.target):
                         add(_training(spec, "scratch", algorithm, algo_overrides,
                                       transfer.target, seed, spec.transfer_frames))

@@ -60,11 +60,16 @@ class TransferSpec:
     A transfer costs a re-train per algorithm and seed (and a from-scratch run where the suite
     has no learning curve on the target), so a small machine may afford it for some
     algorithms only."""
+    retrain_overrides: tuple[str, ...] = ()
+    """``aac-rl train`` overrides for this transfer's re-trains only -- how to re-train, e.g.
+    ``transfer_learning_starts=1000`` (the source policy fills the buffer before the first
+    update); its tests and from-scratch baselines are unchanged. The target stays
+    ``target``: env and setting keys are refused."""
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], where: str) -> TransferSpec:
         _require_keys(data, {"name", "source", "target"}, where,
-                      optional={"figure", "algorithms"})
+                      optional={"figure", "algorithms", "retrain_overrides"})
         name = _name(data["name"], f"{where}.name")
         source = Condition.from_dict(data["source"], f"{where}.source")
         target = Condition.from_dict(data["target"], f"{where}.target")
@@ -74,7 +79,13 @@ class TransferSpec:
         figure = _name(data.get("figure") or name, f"{where}.figure")
         algorithms = tuple(_name(a, f"{where}.algorithms")
                            for a in _sequence(data.get("algorithms", ()), f"{where}.algorithms"))
-        return cls(name=name, source=source, target=target, figure=figure, algorithms=algorithms)
+        retrain_overrides = _overrides(data.get("retrain_overrides", ()),
+                                       f"{where}.retrain_overrides", reserved=GRID_KEYS)
+        if any(override_key(o).startswith("env.") for o in retrain_overrides):
+            raise ValueError(f"{where}.retrain_overrides: {list(retrain_overrides)} changes the "
+                             f"env; the target is {target.label} (give it as the target instead)")
+        return cls(name=name, source=source, target=target, figure=figure, algorithms=algorithms,
+                   retrain_overrides=retrain_overrides)
 
 
 TRANSFER_MODES = ("test", "retrain")

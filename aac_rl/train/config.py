@@ -60,7 +60,13 @@ class RunConfig:
     """Store the replay buffer with each checkpoint: needed for an exact resume."""
     init_from: str | None = None
     """Checkpoint (file or run folder) whose agent is re-trained here (transfer learning); such a
-    run starts learning at once, without the algorithm's random start frames."""
+    run acts with the loaded policy from its first frame, without the algorithm's random start
+    frames."""
+    transfer_learning_starts: int = 0
+    """With ``init_from``: frames the loaded policy collects on the new task (with its
+    exploration noise) before the first update, so that the first updates see the source
+    policy's own transitions instead of a near-empty buffer. 0: updates start with the first
+    full batch."""
     output_dir: str = "runs/default"
     device: str = "cpu"
     """Where the networks, their updates and the replay buffer live (``cpu``, ``cuda``,
@@ -87,6 +93,12 @@ class RunConfig:
         check_int("eval_episodes", self.eval_episodes, 0)
         check_range("utd_ratio", self.utd_ratio, 0.0, low_open=True)
         check_int("checkpoint_every", self.checkpoint_every, 1)
+        check_int("transfer_learning_starts", self.transfer_learning_starts, 0)
+        if self.transfer_learning_starts and self.init_from is None:
+            raise ValueError(
+                f"transfer_learning_starts={self.transfer_learning_starts} needs init_from (it "
+                "delays a re-train's first update); allowed without it: 0"
+            )
         if self.checkpoint_every % self.frames_per_batch:
             raise ValueError(
                 f"checkpoint_every={self.checkpoint_every} is invalid; allowed: a multiple of "

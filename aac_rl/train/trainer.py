@@ -158,7 +158,7 @@ def train_population(
     sources = [{} for _ in members]
     if run.init_from is not None:
         sources = _load_for_transfer(agent, [member.run.init_from for member in members])
-        random_frames = first_update = 0
+        random_frames, first_update = 0, run.transfer_learning_starts
     learning_starts = max(first_update, algo.batch_size)
 
     progress = Progress(next_eval=run.eval_every, learning=[{} for _ in members])

@@ -65,6 +65,20 @@ def test_overrides_of_a_run():
     assert test.frames == 0 and test.overrides == ("env.episode_steps=25",)  # env keys only
 
 
+def test_a_transfers_retrain_overrides_reach_its_retrains_only():
+    s2t = {"name": "s2t", "source": {"task": "single", "setting": "f05_c1"},
+           "target": {"task": "triple", "setting": "f05_c1"},
+           "retrain_overrides": ["transfer_learning_starts=100"]}
+    jobs = expand(spec(transfers=[s2t]))
+    changed = {j.id for j in jobs if "transfer_learning_starts=100" in j.overrides}
+    assert changed == {j.id for j in jobs if j.kind == "retrain"} and len(changed) == 2 * 2
+    retrain = {j.id: j for j in jobs}["transfer/s2t/td3/retrain/seed0"]
+    assert retrain.overrides[-1] == "transfer_learning_starts=100"  # after the suite's own
+    # Its from-scratch baselines and tests are those of the plain transfer.
+    plain = {j.id: j for j in expand(spec(transfers=[{**s2t, "retrain_overrides": []}]))}
+    assert all(plain[j.id] == j for j in jobs if j.kind != "retrain")
+
+
 def test_expansion_is_deterministic():
     assert expand(spec()) == expand(spec())
 
