@@ -9,7 +9,7 @@ eval_episodes: 10
 checkpoint_every: 10000
 save_replay_buffer: true
 init_from: null
-output_dir: /work/suites/study_reduced/train/aac_k5/search_dual_f05_c1/seed1
+output_dir: /work/suites/src_aac_k5/train/aac_k5/search_dual_f05_c1/seed1
 device: cpu
 progress: false
 env:
