@@ -263,9 +263,15 @@ def _check_population(members: Sequence[Experiment]) -> None:
     """Members may differ only in seed, output folder and ``init_from`` source."""
     if not members:
         raise ValueError("a population needs at least one member")
-    def shared(member: Experiment) -> Experiment:
-        run = dataclasses.replace(member.run, seed=0, output_dir="-", init_from=None)
-        return dataclasses.replace(member, run=run)
+    first_run = members[0].run
+
+    def shared(member: Experiment) -> tuple[dict, Experiment]:
+        # Compared as fields, not as a rebuilt RunConfig: one without init_from would refuse
+        # a re-train's transfer_learning_starts.
+        run = {name: value for name, value in vars(member.run).items()
+               if name not in ("seed", "output_dir", "init_from")}
+        return run, dataclasses.replace(member, run=first_run)
+
     for member in members[1:]:
         if shared(member) != shared(members[0]):
             raise ValueError(

@@ -17,7 +17,8 @@ frames: 400
 transfer_frames: 200
 transfer_modes: [test, retrain]   # [test]: the tests alone (a re-train costs two runs per seed)
 transfers:
-  - {name: single_to_dual, source: {task: single, setting: f05_c1}, target: {task: dual, setting: f05_c1}}
+  # Its re-trains let the source policy collect half their frames before the first update.
+  - {name: single_to_dual, source: {task: single, setting: f05_c1}, target: {task: dual, setting: f05_c1}, retrain_overrides: [transfer_learning_starts=100]}
 overrides:
   - env.episode_steps=40         # the residual controller inserts in ~30 steps
   - algo.hidden_sizes=[32,32]

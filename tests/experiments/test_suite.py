@@ -35,7 +35,10 @@ def test_smoke_suite_then_plot_then_nothing_to_redo(tmp_path, capsys):
     retrain = suite / "transfer/single_to_dual/td3/retrain/seed1"
     summary = json.loads((retrain / "summary.json").read_text())
     assert (summary["frames"], summary["source_frames"]) == (200, 400)
-    assert OmegaConf.load(retrain / "config.yaml").env.n_pegs == 2
+    # The transfer's retrain_overrides reached its re-trains: updates from frame 100, 1 per 4.
+    assert summary["updates"] == (200 - 100) // 4
+    retrain_config = OmegaConf.load(retrain / "config.yaml")
+    assert (retrain_config.env.n_pegs, retrain_config.transfer_learning_starts) == (2, 100)
     test = json.loads((suite / "transfer/single_to_dual/aac_k2/test/seed0/evaluation.json")
                       .read_text())
     assert (test["n_pegs"], test["eval/episodes"], test["source_frames"]) == (2, 2, 400)

@@ -72,11 +72,16 @@ def test_a_killed_and_resumed_population_equals_an_uninterrupted_one(
         assert _no_times(resumed[member]) == _no_times(whole[member])
 
 
-def test_a_population_transfers_member_by_member(tiny_overrides, tmp_path):
+@pytest.mark.parametrize("learning_starts", [0, 60])
+def test_a_population_transfers_member_by_member(learning_starts, tiny_overrides, tmp_path):
     _run(tiny_overrides("algo=td3", "seeds=[0,1]", run="source"))
     summaries = _run(tiny_overrides("algo=td3", "seeds=[0,1]", "total_frames=100",
-                                    f"init_from={tmp_path / 'source'}", run="transfer"))
+                                    f"init_from={tmp_path / 'source'}",
+                                    f"transfer_learning_starts={learning_starts}", run="transfer"))
     assert all(summary["source_frames"] == 200 for summary in summaries.values())
+    # Updates start with the first full batch (32), or after the source policy's 60 frames.
+    assert all(summary["updates"] == 100 - max(learning_starts, 32)
+               for summary in summaries.values())
     for seed in (0, 1):  # each member started from the source member of its seed
         config = (tmp_path / "transfer" / f"seed{seed}" / "config.yaml").read_text()
         assert str(tmp_path / "source" / f"seed{seed}") in config
