@@ -3,8 +3,9 @@
 # 1.5e4 frames of each curve are the reduced protocol's curve, seed for seed (nothing the
 # trainer does before a frame depends on the run's total frames), and the 8.5e4 frames after
 # them say whether the reduced protocol stopped before the curves settled and whether its
-# ranking holds. A population of 5 TD3 seeds costs ~1.7 h of one core here; the whole panel
-# (11 algorithms, 55 runs) ~30 h. Run here for TD3 (docs/RESULTS.md, "The paper's frames"):
+# ranking holds. A population of 5 TD3 seeds took 2.2 h of one core here (three to four
+# processes on two cores); the whole panel (11 algorithms, 55 runs) ~35 h. Run here for TD3
+# (docs/RESULTS.md, "At the paper's 1e5 frames"):
 #   aac-rl suite experiment=study_paper_frames '~experiment.algorithms.ddpg' ... (all but td3)
 #   aac-rl plot suite_dir=results/study_paper_frames
 defaults:
