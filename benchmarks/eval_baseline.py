@@ -31,7 +31,8 @@ def main() -> None:
         for setting in spec.settings:
             runs = [Experiment.from_config(load_config("train", job.overrides))
                     for job in expand(spec)
-                    if job.algorithm == first_algorithm and job.condition.task == task
+                    if job.kind == "train" and job.algorithm == first_algorithm
+                    and job.condition.task == task
                     and job.condition.setting == setting]
             rates = [result.success_rate for result in scripted_baseline(runs)]
             print(f"{task} {setting}: success per seed "

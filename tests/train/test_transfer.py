@@ -60,19 +60,8 @@ def test_single_peg_policy_is_tested_and_retrained_on_the_dual_task(tiny_overrid
     assert size < (source / "checkpoint.pt").stat().st_size / 3
 
 
-def test_a_retrain_can_let_the_source_policy_fill_its_buffer_before_learning(
-        tiny_overrides, tmp_path):
-    """``transfer_learning_starts``: the loaded policy collects that many frames before the
-    first update (no random actions either way), so the re-train makes that many fewer updates."""
-    train(Experiment.from_config(load_config("train", tiny_overrides(run="source"))))
-    updates = {}
-    for starts in (0, 60):
-        retrain = tiny_overrides(f"init_from={tmp_path / 'source'}", "total_frames=100",
-                                 f"transfer_learning_starts={starts}", run=f"retrain{starts}")
-        updates[starts] = train(Experiment.from_config(load_config("train", retrain)))["updates"]
-    assert updates == {0: 100 - 32, 60: 100 - 60}  # batch_size 32: the first full batch
-
-
 def test_transfer_learning_starts_without_a_source_is_refused(tiny_overrides):
+    """What it does is tested on a population re-train (test_population.py) and in the smoke
+    suite (test_suite.py)."""
     with pytest.raises(ValueError, match=r"transfer_learning_starts=60 needs init_from"):
         Experiment.from_config(load_config("train", tiny_overrides("transfer_learning_starts=60")))
