@@ -111,8 +111,9 @@ class ActorCriticAgent:
     def observe(self, batch: TensorDictBase) -> None:
         """Off-policy: collected data only reaches the agent through the replay buffer."""
 
-    def update(self, sample: TensorDictBase) -> TensorDictBase:
-        """One critic step; every ``policy_delay`` calls also an actor step and a target step.
+    def update(self, sample: TensorDictBase, *, update_actor: bool = True) -> TensorDictBase:
+        """One critic step; every ``policy_delay`` calls also an actor step (unless
+        ``update_actor`` is false: a critic warm-up) and a target step.
 
         ``sample`` is ``[N, B]`` (with one run, ``[B]`` too). Returns per-run metrics of batch
         ``[N]``: ``loss_critic``, ``pred_value``, ``target_value`` and, on the steps that
@@ -131,10 +132,11 @@ class ActorCriticAgent:
             "target_value": self._per_run_mean(critic_info["target_value"].detach()),
         }
         if self.num_updates % self.config.policy_delay == 0:
-            actor_loss = self._per_run_mean(self._actor_loss(sample)[0])
-            _optimizer_step(self.actor_optimizer, actor_loss.sum())
+            if update_actor:
+                actor_loss = self._per_run_mean(self._actor_loss(sample)[0])
+                _optimizer_step(self.actor_optimizer, actor_loss.sum())
+                metrics["loss_actor"] = actor_loss.detach()
             self.target_updater.step()
-            metrics["loss_actor"] = actor_loss.detach()
         return TensorDict(metrics, batch_size=[self.num_members])
 
     def _per_run_mean(self, value: torch.Tensor) -> torch.Tensor:

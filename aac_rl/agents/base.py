@@ -51,8 +51,11 @@ class Agent(Protocol):
         """
         return None
 
-    def update(self, sample: TensorDictBase) -> TensorDictBase:
-        """One gradient step on a replay sample; returns detached scalar metrics."""
+    def update(self, sample: TensorDictBase, *, update_actor: bool = True) -> TensorDictBase:
+        """One gradient step on a replay sample; returns detached scalar metrics.
+
+        ``update_actor=False`` steps the critic(s) and the targets only, the policy frozen (a
+        re-train's critic warm-up, ``transfer_critic_warmup``)."""
 
     def state_dict(self) -> dict[str, Any]:
         """Everything needed to resume: networks, optimisers, updaters, counters."""

@@ -41,8 +41,8 @@ class PopulationOfOne:
         metrics = self.agent.observe(batch.reshape(-1))
         return None if metrics is None else metrics.unsqueeze(0)
 
-    def update(self, sample: TensorDictBase) -> TensorDictBase:
-        return self.agent.update(sample.squeeze(0)).unsqueeze(0)
+    def update(self, sample: TensorDictBase, *, update_actor: bool = True) -> TensorDictBase:
+        return self.agent.update(sample.squeeze(0), update_actor=update_actor).unsqueeze(0)
 
     def member_policy(self, member: int) -> TensorDictModuleBase:
         self._check(member)

@@ -63,7 +63,8 @@ class TransferSpec:
     retrain_overrides: tuple[str, ...] = ()
     """``aac-rl train`` overrides for this transfer's re-trains only -- how to re-train, e.g.
     ``transfer_learning_starts=1000`` (the source policy fills the buffer before the first
-    update); its tests and from-scratch baselines are unchanged. The target stays
+    update) or ``transfer_critic_warmup=2000`` (the critics refit before the actor moves);
+    its tests and from-scratch baselines are unchanged. The target stays
     ``target``: env and setting keys are refused."""
 
     @classmethod

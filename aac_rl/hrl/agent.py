@@ -180,9 +180,9 @@ class AdInfoHRLAgent:
         return TensorDict(loss_option=loss.detach(), **metadata)
 
     # ------------------------------------------------------------------ learning
-    def update(self, sample: TensorDictBase) -> TensorDictBase:
-        """One critic step; every ``policy_delay``-th call also an option-policy step and a soft
-        target update.
+    def update(self, sample: TensorDictBase, *, update_actor: bool = True) -> TensorDictBase:
+        """One critic step; every ``policy_delay``-th call also an option-policy step (unless
+        ``update_actor`` is false: a critic warm-up) and a soft target update.
 
         With ``policy_batch_size`` set, ``sample`` holds ``config.replay_sample_size`` rows drawn
         uniformly: the first ``batch_size`` are the critic's minibatch and the rest the option
@@ -201,12 +201,13 @@ class AdInfoHRLAgent:
         self.updates += 1
         metrics = TensorDict(loss_qvalue=loss_qvalue.detach())
         if self.updates % self.config.policy_delay == 0:
-            loss_actor, metadata = self.loss.actor_loss(policy_sample)
-            self.actor_optimizer.zero_grad(set_to_none=True)
-            loss_actor.backward()
-            self.actor_optimizer.step()
+            if update_actor:
+                loss_actor, metadata = self.loss.actor_loss(policy_sample)
+                self.actor_optimizer.zero_grad(set_to_none=True)
+                loss_actor.backward()
+                self.actor_optimizer.step()
+                metrics.update(loss_actor=loss_actor.detach(), **metadata)
             self.target_updater.step()
-            metrics.update(loss_actor=loss_actor.detach(), **metadata)
         return metrics
 
     def _split(self, sample: TensorDictBase) -> tuple[TensorDictBase, TensorDictBase]:

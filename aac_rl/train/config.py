@@ -67,6 +67,12 @@ class RunConfig:
     exploration noise) before the first update, so that the first updates see the source
     policy's own transitions instead of a near-empty buffer. 0: updates start with the first
     full batch."""
+    transfer_critic_warmup: int = 0
+    """With ``init_from``: the first this many updates step the critic(s) only, the loaded
+    actor (adInfoHRL: its option policies; its option network trains on its own schedule)
+    frozen, so that the policy first follows a critic refitted on the new task rather than the
+    source task's; targets and snapshots keep following the critics. 0: the actor steps from
+    the first update."""
     output_dir: str = "runs/default"
     device: str = "cpu"
     """Where the networks, their updates and the replay buffer live (``cpu``, ``cuda``,
@@ -93,12 +99,12 @@ class RunConfig:
         check_int("eval_episodes", self.eval_episodes, 0)
         check_range("utd_ratio", self.utd_ratio, 0.0, low_open=True)
         check_int("checkpoint_every", self.checkpoint_every, 1)
-        check_int("transfer_learning_starts", self.transfer_learning_starts, 0)
-        if self.transfer_learning_starts and self.init_from is None:
-            raise ValueError(
-                f"transfer_learning_starts={self.transfer_learning_starts} needs init_from (it "
-                "delays a re-train's first update); allowed without it: 0"
-            )
+        for name, what in (("transfer_learning_starts", "delays a re-train's first update"),
+                           ("transfer_critic_warmup", "freezes a re-train's loaded actor")):
+            check_int(name, getattr(self, name), 0)
+            if getattr(self, name) and self.init_from is None:
+                raise ValueError(f"{name}={getattr(self, name)} needs init_from (it {what}); "
+                                 "allowed without it: 0")
         if self.checkpoint_every % self.frames_per_batch:
             raise ValueError(
                 f"checkpoint_every={self.checkpoint_every} is invalid; allowed: a multiple of "

@@ -209,7 +209,8 @@ def train_population(
                 with timers("sample"):
                     sample = replay_buffer.sample()
                 with timers("update"):
-                    update_metrics = agent.update(sample)
+                    update_actor = progress.updates >= run.transfer_critic_warmup
+                    update_metrics = agent.update(sample, update_actor=update_actor)
                 progress.updates += 1
             learnt = [update_metrics] if due > 0 else []
             learnt += [observe_metrics] if observe_metrics is not None else []

@@ -152,6 +152,21 @@ def test_actor_and_targets_move_only_every_policy_delay_updates(env, algo):
     assert agent.num_updates == 6
 
 
+@pytest.mark.parametrize("algo", ALGOS)
+def test_a_critic_warmup_update_moves_the_critics_and_targets_not_the_actor(env, algo):
+    agent = make_actor_critic_agent(tiny_config(algo, policy_delay=1), env)
+    sample = replay_sample(env, agent)
+    before = {name: value.clone() for name, value in agent.loss.state_dict().items()}
+    metrics = agent.update(sample, update_actor=False)
+    assert "loss_actor" not in metrics.keys() and "loss_critic" in metrics.keys()
+    moved = {name.split(".")[0] for name, value in agent.loss.state_dict().items()
+             if name.endswith("weight") and not torch.equal(value, before[name])}
+    # DDPG / TD3 soft-update their target critics; AAC's first snapshot copies the critics.
+    critic = "value_network_params" if algo == "ddpg" else "qvalue_network_params"
+    follows = "snapshot_" if algo == "aac" else "target_"
+    assert moved == {critic, follows + critic}
+
+
 @pytest.mark.parametrize(
     "config",
     [

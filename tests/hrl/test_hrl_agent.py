@@ -130,6 +130,12 @@ def test_update_steps_the_option_policies_every_policy_delay():
     )
     has_actor_step = ["loss_actor" in agent.update(sample).keys() for _ in range(6)]
     assert has_actor_step == [False, True] * 3
+    # A critic warm-up (update_actor=False): the option policies stay as they are.
+    policies = {k: v.clone() for k, v in agent.loss.state_dict().items()
+                if k.startswith("actor_network_params.")}
+    assert not any("loss_actor" in agent.update(sample, update_actor=False).keys()
+                   for _ in range(4))
+    assert all(torch.equal(agent.loss.state_dict()[k], v) for k, v in policies.items())
 
 
 def test_behaviour_density_is_gating_times_exploration_and_one_when_random():

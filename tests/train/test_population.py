@@ -13,6 +13,7 @@ from tensordict import TensorDict
 
 import aac_rl.train.trainer as trainer
 from aac_rl.envs import BatchedPegInHoleEnv
+from aac_rl.train.checkpoint import load_networks
 from aac_rl.train.config import Experiment, load_config
 from aac_rl.train.evaluate_checkpoint import evaluate_checkpoint
 from aac_rl.train.replay import make_population_replay_buffer
@@ -85,6 +86,28 @@ def test_a_population_transfers_member_by_member(learning_starts, tiny_overrides
     for seed in (0, 1):  # each member started from the source member of its seed
         config = (tmp_path / "transfer" / f"seed{seed}" / "config.yaml").read_text()
         assert str(tmp_path / "source" / f"seed{seed}") in config
+
+
+@pytest.mark.parametrize("warmup", [68, 60])
+def test_a_critic_warmup_keeps_each_loaded_actor_until_it_ends(warmup, tiny_overrides, tmp_path):
+    _run(tiny_overrides("algo=td3", "seeds=[0,1]", run="source"))
+    summaries = _run(tiny_overrides("algo=td3", "seeds=[0,1]", "total_frames=100",
+                                    f"init_from={tmp_path / 'source'}",
+                                    f"transfer_critic_warmup={warmup}", run="transfer"))
+    assert all(summary["updates"] == 68 for summary in summaries.values())  # 100 - batch 32
+    for seed in (0, 1):
+        source = _member_networks(tmp_path / "source" / f"seed{seed}")
+        retrained = _member_networks(tmp_path / "transfer" / f"seed{seed}")
+        actor = [k for k in source if k.startswith("actor_network_params.")]
+        critic = [k for k in source if k.startswith("qvalue_network_params.")]
+        # 68 updates: a warm-up of all of them leaves the actor as loaded; one of 60 gives it
+        # 4 steps (policy_delay 2). The critics step from the first update either way.
+        assert all(torch.equal(retrained[k], source[k]) for k in actor) == (warmup == 68)
+        assert not any(torch.equal(retrained[k], source[k]) for k in critic)
+
+
+def _member_networks(run_dir):
+    return load_networks(run_dir, networks_of=None)[0]["loss"]
 
 
 @pytest.mark.parametrize(

@@ -60,8 +60,9 @@ def test_single_peg_policy_is_tested_and_retrained_on_the_dual_task(tiny_overrid
     assert size < (source / "checkpoint.pt").stat().st_size / 3
 
 
-def test_transfer_learning_starts_without_a_source_is_refused(tiny_overrides):
-    """What it does is tested on a population re-train (test_population.py) and in the smoke
-    suite (test_suite.py)."""
-    with pytest.raises(ValueError, match=r"transfer_learning_starts=60 needs init_from"):
-        Experiment.from_config(load_config("train", tiny_overrides("transfer_learning_starts=60")))
+@pytest.mark.parametrize("name", ["transfer_learning_starts", "transfer_critic_warmup"])
+def test_a_retrain_option_without_a_source_is_refused(name, tiny_overrides):
+    """What they do is tested on population re-trains (test_population.py) and, for
+    transfer_learning_starts, in the smoke suite (test_suite.py)."""
+    with pytest.raises(ValueError, match=rf"{name}=60 needs init_from"):
+        Experiment.from_config(load_config("train", tiny_overrides(f"{name}=60")))
