@@ -1,11 +1,13 @@
 # The study's two-peg panel (paper Fig. 4(a): search_dual at friction 0.5 / clearance 1 mm) at
 # the paper's 1e5 frames per curve, everything else as in study_reduced.yaml -- so the first
-# 1.5e4 frames of each curve are the reduced protocol's curve, seed for seed (nothing the
-# trainer does before a frame depends on the run's total frames), and the 8.5e4 frames after
-# them say whether the reduced protocol stopped before the curves settled and whether its
-# ranking holds. A population of 5 TD3 seeds took 2.2 h of one core here (three to four
-# processes on two cores); the whole panel (11 algorithms, 55 runs) ~35 h. Run here for TD3
-# (docs/RESULTS.md, "At the paper's 1e5 frames"):
+# 1.5e4 frames of each curve are the reduced protocol's curve, seed for seed, when the seeds
+# train in the same populations (nothing the trainer does before a frame depends on the run's
+# total frames; a member's random streams depend on its population: docs/training.md), and
+# the 8.5e4 frames after them say whether the reduced protocol stopped before the curves
+# settled and whether its ranking holds. A population of 5 TD3 seeds took 2.2 h of one core
+# here (three to four processes on two cores), AAC K = 5 as populations of 3 + 2 seeds 1.7 +
+# 1.2 h; the whole panel (11 algorithms, 55 runs) ~35 h. Run here for TD3 and AAC K = 5 with
+# target snapshots (docs/RESULTS.md, "At the paper's 1e5 frames", has the commands):
 #   aac-rl suite experiment=study_paper_frames '~experiment.algorithms.ddpg' ... (all but td3)
 #   aac-rl plot suite_dir=results/study_paper_frames
 defaults:
