@@ -227,9 +227,9 @@ def test_trainer_learns_from_learning_starts_on_the_combined_sample(tmp_path, mo
     sizes: list[int] = []
     update = AdInfoHRLAgent.update
 
-    def record(agent, sample):
+    def record(agent, sample, **kwargs):
         sizes.append(sample.numel())
-        return update(agent, sample)
+        return update(agent, sample, **kwargs)
 
     monkeypatch.setattr(AdInfoHRLAgent, "update", record)
     overrides = [
