@@ -73,12 +73,18 @@ def test_a_killed_and_resumed_population_equals_an_uninterrupted_one(
         assert _no_times(resumed[member]) == _no_times(whole[member])
 
 
+def _retrain_population(tiny_overrides, tmp_path, option):
+    """Two TD3 seeds trained 200 frames as a population, then re-trained from it for 100
+    frames with the re-train ``option``; the re-trains' summaries."""
+    _run(tiny_overrides("algo=td3", "seeds=[0,1]", run="source"))
+    return _run(tiny_overrides("algo=td3", "seeds=[0,1]", "total_frames=100",
+                               f"init_from={tmp_path / 'source'}", option, run="transfer"))
+
+
 @pytest.mark.parametrize("learning_starts", [0, 60])
 def test_a_population_transfers_member_by_member(learning_starts, tiny_overrides, tmp_path):
-    _run(tiny_overrides("algo=td3", "seeds=[0,1]", run="source"))
-    summaries = _run(tiny_overrides("algo=td3", "seeds=[0,1]", "total_frames=100",
-                                    f"init_from={tmp_path / 'source'}",
-                                    f"transfer_learning_starts={learning_starts}", run="transfer"))
+    summaries = _retrain_population(tiny_overrides, tmp_path,
+                                    f"transfer_learning_starts={learning_starts}")
     assert all(summary["source_frames"] == 200 for summary in summaries.values())
     # Updates start with the first full batch (32), or after the source policy's 60 frames.
     assert all(summary["updates"] == 100 - max(learning_starts, 32)
@@ -90,10 +96,7 @@ def test_a_population_transfers_member_by_member(learning_starts, tiny_overrides
 
 @pytest.mark.parametrize("warmup", [68, 60])
 def test_a_critic_warmup_keeps_each_loaded_actor_until_it_ends(warmup, tiny_overrides, tmp_path):
-    _run(tiny_overrides("algo=td3", "seeds=[0,1]", run="source"))
-    summaries = _run(tiny_overrides("algo=td3", "seeds=[0,1]", "total_frames=100",
-                                    f"init_from={tmp_path / 'source'}",
-                                    f"transfer_critic_warmup={warmup}", run="transfer"))
+    summaries = _retrain_population(tiny_overrides, tmp_path, f"transfer_critic_warmup={warmup}")
     assert all(summary["updates"] == 68 for summary in summaries.values())  # 100 - batch 32
     for seed in (0, 1):
         source = _member_networks(tmp_path / "source" / f"seed{seed}")
