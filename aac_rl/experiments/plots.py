@@ -5,7 +5,8 @@ setting and a series (colour) per algorithm; a transfer figure has a row per tra
 panel per algorithm, each with the re-trained run (solid), the from-scratch baseline (dashed)
 and the tested source policy (dotted, flat: a fixed policy does not change with the frames of
 the target's budget) — the three ways to the target side by side, which is what a transfer
-figure is read for.
+figure is read for. A critic's estimates are drawn a line per seed instead (see
+:func:`per_seed`).
 """
 
 from __future__ import annotations
@@ -66,6 +67,13 @@ def y_scale(metric: str) -> str:
     return "symlog" if metric.startswith("train/") and metric.endswith("_value") else "linear"
 
 
+def per_seed(metric: str) -> bool:
+    """Whether ``metric`` is drawn a line per seed rather than as mean ± std: a critic's
+    estimates are, because a collapse is one seed's critic blowing up, and a mean over seeds
+    of which one sits at 1e6 describes none of them."""
+    return y_scale(metric) == "symlog"
+
+
 def plot_panels(
     rows: Sequence[Sequence[Panel]],
     metric: str,
@@ -89,7 +97,7 @@ def plot_panels(
         for ax in axes_row[len(row):]:
             ax.set_visible(False)  # a shorter row than the widest
         for ax, panel in zip(axes_row, row):
-            _draw_panel(ax, panel, metric, colors, bounds)
+            draw_panel(ax, panel, metric, colors, bounds)
         axes_row[0].set_ylabel(metric)
     handles: dict[str, object] = {}
     for ax in axes.flat:
@@ -108,7 +116,7 @@ def plot_panels(
     return path
 
 
-def _draw_panel(ax, panel: Panel, metric: str, colors: dict[str, object],
+def draw_panel(ax, panel: Panel, metric: str, colors: dict[str, object],
                 bounds: tuple[float, float] | None) -> None:
     for series in panel.series:
         values = series.curves[metric]
@@ -116,10 +124,15 @@ def _draw_panel(ax, panel: Panel, metric: str, colors: dict[str, object],
         if series.kind == "test":
             frames = np.array([0.0, series.span or 1.0])
             values = np.repeat(values, 2, axis=1)
-        mean, low, high = mean_and_band(values, bounds)
         color = colors[series.color_key]
-        ax.plot(frames, mean, LINESTYLES[series.kind], color=color,
-                label=f"{series.label} (n={values.shape[0]})")
+        label = f"{series.label} (n={values.shape[0]})"
+        if per_seed(metric):
+            for i, seed in enumerate(values):
+                ax.plot(frames, seed, LINESTYLES[series.kind], color=color, linewidth=0.8,
+                        alpha=0.7, label=label if i == 0 else None)
+            continue
+        mean, low, high = mean_and_band(values, bounds)
+        ax.plot(frames, mean, LINESTYLES[series.kind], color=color, label=label)
         ax.fill_between(frames, low, high, color=color, alpha=0.2, linewidth=0)
     # Wrapped: a transfer's title (name, source -> target) is wider than its panel.
     ax.set_title(textwrap.fill(panel.title, TITLE_WIDTH), fontsize=10)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from synthetic_suite import write_synthetic_suite
 
-from aac_rl.experiments.plots import Panel, Series, mean_and_band, y_scale
+from aac_rl.experiments.plots import Panel, Series, draw_panel, mean_and_band, plot_panels, y_scale
 from aac_rl.experiments.report import ReportConfig, make_report, per_algorithm_rows
 from aac_rl.experiments.results import Curves
 from aac_rl.experiments.spec import TransferSpec
@@ -132,6 +132,27 @@ def test_plot_reports_a_folder_against_a_named_preset(synthetic_suite, tmp_path)
 def test_critic_estimates_are_drawn_on_a_symlog_axis():
     assert y_scale("train/pred_value") == y_scale("train/target_value") == "symlog"
     assert y_scale("eval/success_rate") == y_scale("train/loss_critic") == "linear"
+
+
+@pytest.mark.parametrize("metric, lines", [("train/pred_value", 3), ("eval/success_rate", 1)])
+def test_a_critics_estimates_are_drawn_a_line_per_seed(metric, lines, tmp_path):
+    """Three seeds, one of whose critics blows up: its estimates get a line per seed (the
+    mean would be the blow-up's), every other metric one mean line and its band."""
+    values = np.array([[0.1, 0.2], [0.1, 0.3], [0.1, 1e5]])
+    curves = Curves(np.arange(1.0, 3.0), {metric: values}, (0, 1, 2), 3)
+    path = plot_panels([[Panel("td3", [Series("td3", curves, "td3")])]], metric,
+                       tmp_path / "plot.png", title="t")
+    assert path.exists()
+    import matplotlib.pyplot as plt  # after plots.py has chosen the Agg backend
+
+    fig, ax = plt.subplots()
+    draw_panel(ax, Panel("td3", [Series("td3", curves, "td3")]), metric, {"td3": "k"}, None)
+    assert len(ax.lines) == lines
+    np.testing.assert_allclose(ax.lines[-1].get_ydata(), values[-1] if lines == 3
+                               else values.mean(axis=0))
+    assert len(ax.collections) == (lines == 1)  # the band, for the mean only
+    assert [h.get_label() for h in ax.get_legend_handles_labels()[0]] == ["td3 (n=3)"]
+    plt.close(fig)
 
 
 def test_a_transfer_figure_puts_each_algorithms_three_ways_in_one_panel():
