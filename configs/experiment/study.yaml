@@ -98,13 +98,21 @@ claims:
     than: [td3, ddpg]
     score: retention
   # Paper Sec. 5.2, Figs. 6-8: adInfoHRL under harder contact and more pegs.
-  - name: adinfohrl_harder_contact
-    text: "adInfoHRL (O = 2, 4, 6) learns faster than DDPG, TD3 and AAC at the smaller clearance and the higher friction (paper Figs. 6(a), 7(a))"
+  # One claim per contact setting, so that each is judged as soon as its curves are in.
+  - name: adinfohrl_smaller_clearance
+    text: "adInfoHRL (O = 2, 4, 6) learns faster than DDPG, TD3 and AAC at the smaller clearance, 0.5 mm (paper Figs. 6(a), 7(a))"
     better: [adinfohrl_o2, adinfohrl_o4, adinfohrl_o6]
     than: [ddpg, td3, aac_k5]
     score: auc
     tasks: [search_dual, search_triple]
-    settings: [f05_c05, f10_c1]
+    settings: [f05_c05]
+  - name: adinfohrl_higher_friction
+    text: "adInfoHRL (O = 2, 4, 6) learns faster than DDPG, TD3 and AAC at the higher friction, 1.0 (paper Figs. 6(a), 7(a))"
+    better: [adinfohrl_o2, adinfohrl_o4, adinfohrl_o6]
+    than: [ddpg, td3, aac_k5]
+    score: auc
+    tasks: [search_dual, search_triple]
+    settings: [f10_c1]
   - name: adinfohrl_transfer_tested
     text: "adInfoHRL's policy transfers to a smaller clearance, a higher friction and more pegs better than DDPG's, TD3's and AAC's, tested as it is (paper Figs. 6-8)"
     better: [adinfohrl_o4]

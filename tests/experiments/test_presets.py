@@ -53,7 +53,7 @@ def test_every_run_of_the_preset_composes_and_validates(name, tmp_path):
 @pytest.mark.parametrize("name", ["study", "study_reduced"])
 def test_the_study_claims_name_only_what_the_study_runs(name):
     spec = preset(name)
-    assert len(spec.claims) == 10
+    assert len(spec.claims) == 11
     assert {c.name: c.missing(spec) for c in spec.claims} == {c.name: [] for c in spec.claims}
 
 
