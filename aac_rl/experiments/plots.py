@@ -117,7 +117,8 @@ def plot_panels(
 
 
 def draw_panel(ax, panel: Panel, metric: str, colors: dict[str, object],
-                bounds: tuple[float, float] | None) -> None:
+               bounds: tuple[float, float] | None) -> None:
+    """Draw ``panel``'s series of ``metric`` on the matplotlib axes ``ax``."""
     for series in panel.series:
         values = series.curves[metric]
         frames = series.curves.frames
