@@ -90,7 +90,9 @@ def overall_verdict(verdicts: Sequence[str]) -> str:
 @dataclass(frozen=True)
 class StratumResult:
     stratum: str
-    frames: float
+    frames: tuple[float, float]
+    """Each group's budget on the stratum (better, than): the smallest among its runs; a
+    test's is 0, it does not train there."""
     better_mean: float
     than_mean: float
     improvement: Estimate
@@ -135,7 +137,7 @@ def judge(claim: ClaimSpec, suite: SuiteSpec, load: Load, options: TableOptions
                      _group_scores(claim, [a], better_mode, stratum, load, options)[0],
                      _group_scores(claim, [b], than_mode, stratum, load, options)[0], **boot)
                  for a, b in claim.pairs()}
-        results.append(StratumResult(stratum, min(better_frames, than_frames),
+        results.append(StratumResult(stratum, (better_frames, than_frames),
                                      float(better.mean()), float(than.mean()), estimate,
                                      verdict(estimate, 0.5), pairs))
     trend = None
@@ -166,6 +168,12 @@ def _group_scores(claim: ClaimSpec, names: Sequence[str], mode: str, stratum: st
     return np.concatenate(blocks, axis=0), min(frames)
 
 
+def _frames(frames: tuple[float, float]) -> str:
+    """One budget when both groups had it, else both: a test (0) against 1e4 from scratch."""
+    better, than = frames
+    return f"{better:.0f}" if better == than else f"{better:.0f} vs {than:.0f}"
+
+
 def claims_section(results: Sequence[ClaimResult], options: TableOptions) -> list[str]:
     """The markdown of the report's "Claims" section."""
     level = f"{100 * options.confidence:g}%"
@@ -179,7 +187,7 @@ def claims_section(results: Sequence[ClaimResult], options: TableOptions) -> lis
         lines.append(f"{claim.text} -- *{', '.join(claim.better)}* vs *{', '.join(claim.than)}*,"
                      f" score `{claim.score}`{runs}.\n")
         if result.strata:
-            rows = [[r.stratum, f"{r.frames:.0f}", f"{r.better_mean:.3f}", f"{r.than_mean:.3f}",
+            rows = [[r.stratum, _frames(r.frames), f"{r.better_mean:.3f}", f"{r.than_mean:.3f}",
                      format_estimate(r.improvement), r.verdict] for r in result.strata]
             lines.append(markdown_table(
                 ["on", "frames", "better: mean score", "than: mean score",
@@ -213,7 +221,8 @@ _CLAIMS_LEGEND = (
     "**contradicted**: below 0.5; **undecided**: contains 0.5. Scores per seed: `auc` = mean "
     "success rate over all evaluations (sample efficiency), `final` = over the last {window}, "
     "`retention` = final minus the best {window}-evaluation window (stability; 0 = kept its "
-    "best). A claim is *confirmed* where every task confirms it, *partly confirmed* where some "
+    "best). `frames`: the groups' training budget there, both where they differ (a test "
+    "trains 0). A claim is *confirmed* where every task confirms it, *partly confirmed* where some "
     "do and none contradicts, *mixed* where they disagree; a trend claim is judged on the "
     "change of P from its first task to its last.\n"
 )

@@ -10,6 +10,7 @@ from aac_rl.experiments.claims import (
     CONFIRMED,
     CONTRADICTED,
     UNDECIDED,
+    claims_section,
     judge,
     overall_verdict,
     seed_scores,
@@ -176,6 +177,27 @@ def test_one_group_run_two_ways_is_set_against_itself():
     # pooled: a re-trained run beats every one of a's from-scratch runs and half of b's
     assert stratum.improvement.point == pytest.approx(0.5 * 1.0 + 0.5 * 0.5)
     assert claim(mode="retrain", score="auc", than_mode="retrain").than_mode is None
+
+
+def test_a_test_against_from_scratch_runs_shows_both_budgets():
+    """A test trains 0 frames on the target, the from-scratch runs 4000: the table says both,
+    not the smaller one alone."""
+    tested_vs_scratch = claim(score="final", mode="test", than_mode="scratch")
+    suite = dataclasses.replace(SUITE, transfers=(TransferSpec.from_dict(
+        {"name": "t", "source": {"task": "one", "setting": "s1"},
+         "target": {"task": "two", "setting": "s1"}}, "t"),))
+    test = dataclasses.replace(curves(HIGH[:, :1]), frames=np.zeros(1))
+
+    def load(algorithm, stratum, mode):
+        return [test] if mode == "test" else [curves(LOW)]
+    stratum = judge(tested_vs_scratch, suite, load, OPTIONS).strata[0]
+    assert stratum.frames == (0.0, 4000.0) and stratum.verdict == CONFIRMED
+    section = "\n".join(claims_section([judge(tested_vs_scratch, suite, load, OPTIONS)],
+                                       OPTIONS))
+    assert "| t | 0 vs 4000 |" in section
+    same_budget = judge(claim(score="auc", mode="retrain", than_mode="scratch"), suite,
+                        lambda *_: [curves(LOW)], OPTIONS)
+    assert "| t | 4000 |" in "\n".join(claims_section([same_budget], OPTIONS))
 
 
 def test_claims_survive_the_manifest(small_spec, tmp_path):
