@@ -190,11 +190,9 @@ def test_a_test_against_from_scratch_runs_shows_both_budgets():
 
     def load(algorithm, stratum, mode):
         return [test] if mode == "test" else [curves(LOW)]
-    stratum = judge(tested_vs_scratch, suite, load, OPTIONS).strata[0]
-    assert stratum.frames == (0.0, 4000.0) and stratum.verdict == CONFIRMED
-    section = "\n".join(claims_section([judge(tested_vs_scratch, suite, load, OPTIONS)],
-                                       OPTIONS))
-    assert "| t | 0 vs 4000 |" in section
+    result = judge(tested_vs_scratch, suite, load, OPTIONS)
+    assert result.strata[0].frames == (0.0, 4000.0) and result.verdict == CONFIRMED
+    assert "| t | 0 vs 4000 |" in "\n".join(claims_section([result], OPTIONS))
     same_budget = judge(claim(score="auc", mode="retrain", than_mode="scratch"), suite,
                         lambda *_: [curves(LOW)], OPTIONS)
     assert "| t | 4000 |" in "\n".join(claims_section([same_budget], OPTIONS))
