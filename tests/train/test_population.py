@@ -13,7 +13,7 @@ from tensordict import TensorDict
 
 import aac_rl.train.trainer as trainer
 from aac_rl.envs import BatchedPegInHoleEnv
-from aac_rl.train.checkpoint import load_networks
+from aac_rl.train.checkpoint import load_checkpoint, load_networks
 from aac_rl.train.config import Experiment, load_config
 from aac_rl.train.evaluate_checkpoint import evaluate_checkpoint
 from aac_rl.train.replay import make_population_replay_buffer
@@ -163,6 +163,47 @@ def test_each_run_samples_only_its_own_transitions():
     # only the 7 newest frames of each run remain, and all of them are drawn
     for run in range(3):
         assert set(sample["frame"][run].tolist()) == {run * 1000 + f for f in range(5, 12)}
+
+
+def _extend(buffer, chunks, runs=3, frames=5):
+    for _ in range(chunks):
+        buffer.extend(TensorDict(x=torch.randn(runs, frames, 4), batch_size=[runs, frames]))
+
+
+@pytest.mark.parametrize("chunks", [2, 3])  # 10 of 12 steps written, then 15: the ring wraps
+def test_a_saved_buffer_holds_the_steps_written_and_loads_back_exactly(chunks, tmp_path):
+    """A checkpoint's buffer is the size of what was collected, not of the capacity, and a
+    buffer loaded from it samples and grows exactly as the saved one does."""
+    torch.manual_seed(0)
+    saved = make_population_replay_buffer(size=12, batch_size=16, num_members=3)
+    _extend(saved, chunks)
+    saved.dumps(tmp_path / "buffer")
+    steps_saved = min(5 * chunks, 12)
+    memmap_bytes = (tmp_path / "buffer" / "storage" / "x.memmap").stat().st_size
+    assert memmap_bytes == steps_saved * 3 * 4 * 4  # [steps, runs, 4] float32
+
+    loaded = make_population_replay_buffer(size=12, batch_size=16, num_members=3)
+    loaded.loads(tmp_path / "buffer")
+    assert len(loaded) == len(saved) and loaded._storage.shape == saved._storage.shape
+    for buffer in (saved, loaded):  # the same next batch, then the same samples
+        torch.manual_seed(1)
+        _extend(buffer, 1)
+    assert torch.equal(loaded._storage._storage["x"], saved._storage._storage["x"])
+    draws = []
+    for buffer in (saved, loaded):
+        buffer._storage._rng = torch.Generator().manual_seed(2)
+        draws.append(buffer.sample()["x"])
+    assert torch.equal(*draws)
+
+
+def test_a_population_checkpoint_saves_a_buffer_the_size_of_its_frames(tiny_overrides, tmp_path):
+    """The trainer's checkpoint at 1e6 transitions per run and a few hundred frames is a few
+    hundred steps on disk (TorchRL alone would write the 1e6)."""
+    _run(tiny_overrides("algo=td3", "seeds=[0,1]", "buffer_size=1000000", run="pop"))
+    observation = next((tmp_path / "pop").glob("buffer-population-*/storage/observation.memmap"))
+    frames = load_checkpoint(tmp_path / "pop" / "population.pt")["progress"]["frames"]
+    observation_size = 12  # float32 entries, the task's observation
+    assert observation.stat().st_size == frames * 2 * observation_size * 4
 
 
 def test_a_member_whose_physics_goes_unstable_does_not_stop_the_others(
