@@ -13,7 +13,7 @@ the same indices from the same generator calls, so a population of one samples w
 run samples.
 
 TorchRL saves a tensor storage whole, capacity included: a population of five at the paper's
-1e6 transitions per run writes 600 MB with every checkpoint, however few frames it has seen.
+1e6 transitions per run writes 630 MB with every checkpoint, however few frames it has seen.
 :class:`FilledStepsOnly` hooks into TorchRL's storage checkpointer so that a buffer saves the
 time steps written so far and pads them back to capacity when loaded.
 """
@@ -86,7 +86,7 @@ class FilledStepsOnly:
         if steps == self.capacity_steps:
             return data
         if out is None:
-            out = torch.zeros_like(data[:1]).expand(self.capacity_steps, *data.shape[1:]).clone()
+            out = data.new_zeros(self.capacity_steps, *data.shape[1:])
         out[:steps] = data
         return out
 
