@@ -20,4 +20,5 @@ backend: local             # local (process pool on this machine) | ray (pip ins
 ray_address: null          # ray.init(address=...): auto joins a running cluster, null starts one
 threads_per_job: 1         # torch threads per job (and CPUs per Ray task)
 population_size: 10        # runs differing only in seed train as one population (1: one per job)
+keep_checkpoints: true     # false: a finished run's checkpoints and replay buffer are deleted (it can't be extended)
 dry_run: false             # list the planned runs and their state; run nothing

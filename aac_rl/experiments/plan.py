@@ -186,7 +186,9 @@ def _train_state(path: Path, job: Job, *, kept_only: bool) -> RunState:
             )
         if not checkpointed:
             raise ValueError(f"run {job.id}: finished at {trained} frames and is now asked for "
-                             f"{job.frames}, but {path} has no checkpoint to extend it from")
+                             f"{job.frames}, but {path} has no checkpoint to extend it from "
+                             "(deleted by keep_checkpoints=false?); delete the folder to train "
+                             f"it again for {job.frames} frames")
     return "resume" if checkpointed else "new"
 
 

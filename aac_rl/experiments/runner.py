@@ -11,10 +11,11 @@ from aac_rl.experiments.archive import keep_run
 from aac_rl.experiments.backends import import_ray, run_local, run_ray
 from aac_rl.experiments.manifest import write_manifest
 from aac_rl.experiments.plan import Ticket, plan
-from aac_rl.experiments.populations import group_populations
+from aac_rl.experiments.populations import Population, group_populations
 from aac_rl.experiments.progress import SuiteProgress
 from aac_rl.experiments.spec import SuiteConfig, SuiteSpec
 from aac_rl.experiments.worker import Outcome
+from aac_rl.train.checkpoint import delete_checkpoint
 
 ERROR_LOG_NAME = "error.log"
 
@@ -61,6 +62,10 @@ def run_suite(spec: SuiteSpec, config: SuiteConfig, *, progress: bool = True) ->
     todo = [t for t in tickets if t.state != "done"]
     bar = SuiteProgress(todo, name=spec.name, enabled=progress and bool(todo))
     by_id = {t.id: t for t in tickets}
+    units = group_populations(todo, config.population_size)
+    population_of = {run_id: unit for unit in units if isinstance(unit, Population)
+                     for run_id in unit.ids}
+    finished: set[str] = set()
 
     def on_outcome(outcome: Outcome) -> None:
         ticket = by_id[outcome.id]
@@ -71,9 +76,11 @@ def run_suite(spec: SuiteSpec, config: SuiteConfig, *, progress: bool = True) ->
         elif outcome.ok:
             log.unlink(missing_ok=True)  # an earlier attempt's
             keep_run(ticket, with_weights=ticket.id in sources)  # at once, like the log
+            finished.add(outcome.id)
+            if not config.keep_checkpoints:
+                _delete_resume_state(ticket, population_of.get(outcome.id), finished)
         bar(outcome)
 
-    units = group_populations(todo, config.population_size)
     try:
         if config.backend == "ray":
             run_ray(units, address=config.ray_address,
@@ -91,3 +98,13 @@ def run_suite(spec: SuiteSpec, config: SuiteConfig, *, progress: bool = True) ->
         print(f"  {outcome.status}: {outcome.id}" + (f" (see {where})"
                                                      if outcome.status == "failed" else ""))
     return result
+
+
+def _delete_resume_state(ticket: Ticket, population: Population | None,
+                         finished: set[str]) -> None:
+    """``keep_checkpoints=false``: delete a finished run's checkpoint, and its population's
+    checkpoint and replay buffer once every member has finished."""
+    delete_checkpoint(Path(ticket.path))
+    if population is not None and population.checkpoint_name is not None and all(
+            run_id in finished for run_id in population.ids):
+        delete_checkpoint(population.path, population.checkpoint_name)

@@ -349,6 +349,11 @@ class SuiteConfig:
     population_size: int = 10
     """Runs that differ only in their seed train together, up to this many per process (one
     job); 1 trains every run in its own process."""
+    keep_checkpoints: bool = True
+    """False deletes a run's checkpoints and replay buffer (its resume state; a population's
+    once all its members finished) from ``output_dir`` as soon as it finishes, so that a long
+    suite needs disk for the runs in flight only. Results, ``networks.pt`` and the logs stay;
+    such a run cannot be extended to more frames."""
     dry_run: bool = False
     """List the planned runs and their state (new / resume / done), run nothing."""
 
@@ -368,6 +373,9 @@ class SuiteConfig:
         _positive_int(self.jobs, "jobs")
         _positive_int(self.threads_per_job, "threads_per_job")
         _positive_int(self.population_size, "population_size")
+        if not isinstance(self.keep_checkpoints, bool):
+            raise ValueError(f"keep_checkpoints must be true or false, got "
+                             f"{self.keep_checkpoints!r}")
         if self.backend not in self.BACKENDS:
             raise ValueError(f"backend={self.backend!r} is invalid; allowed: {self.BACKENDS}")
 

@@ -73,8 +73,7 @@ def save_checkpoint(
     name: str = CHECKPOINT_NAME,
 ) -> Path:
     """Write ``name`` into ``run_dir`` atomically; ``logger_states`` holds one per member."""
-    # Named by the checkpoint that owns it: populations of one suite may share a folder.
-    prefix = "buffer" if name == CHECKPOINT_NAME else f"buffer-{Path(name).stem}"
+    prefix = _buffer_prefix(name)
     buffer_dir = None
     if replay_buffer is not None:
         buffer_dir = f"{prefix}-{progress.frames}"
@@ -90,11 +89,20 @@ def save_checkpoint(
     tmp = target.with_suffix(".tmp")
     torch.save(state, tmp)
     os.replace(tmp, target)
-    owned = re.compile(rf"{re.escape(prefix)}-\d+")
-    for stale in run_dir.glob(f"{prefix}-*"):
-        if owned.fullmatch(stale.name) and stale.name != buffer_dir:
+    for stale in _buffer_dirs(run_dir, name):
+        if stale.name != buffer_dir:
             shutil.rmtree(stale, ignore_errors=True)
     return target
+
+
+def delete_checkpoint(run_dir: Path, name: str = CHECKPOINT_NAME) -> None:
+    """Delete the checkpoint ``name`` of ``run_dir`` and the replay buffers saved with it: a
+    finished run's resume state, which only resuming or extending the run reads (its results
+    and ``networks.pt`` stay). The checkpoint goes first, so a deletion cut short never
+    leaves a checkpoint whose buffer is gone. Nothing to delete is not an error."""
+    (run_dir / name).unlink(missing_ok=True)
+    for buffer_dir in _buffer_dirs(run_dir, name):
+        shutil.rmtree(buffer_dir, ignore_errors=True)
 
 
 def load_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
@@ -169,6 +177,18 @@ def _rng_state() -> dict[str, Any]:
         "numpy": np.random.get_state(),
         "python": random.getstate(),
     }
+
+
+def _buffer_prefix(name: str) -> str:
+    # Named by the checkpoint that owns it: populations of one suite may share a folder.
+    return "buffer" if name == CHECKPOINT_NAME else f"buffer-{Path(name).stem}"
+
+
+def _buffer_dirs(run_dir: Path, name: str) -> list[Path]:
+    """The replay-buffer folders that checkpoint ``name`` of ``run_dir`` wrote."""
+    prefix = _buffer_prefix(name)
+    owned = re.compile(rf"{re.escape(prefix)}-\d+")
+    return [path for path in run_dir.glob(f"{prefix}-*") if owned.fullmatch(path.name)]
 
 
 def _replace_dir(target: Path, write) -> None:

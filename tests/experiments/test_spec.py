@@ -80,7 +80,8 @@ def test_duplicate_transfer_names_are_rejected():
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [({"jobs": 0}, "jobs=0 is invalid"), ({"backend": "slurm"}, "backend='slurm' is invalid"),
-     ({"threads_per_job": 0}, "threads_per_job=0"), ({"output_dir": ""}, "output_dir")],
+     ({"threads_per_job": 0}, "threads_per_job=0"), ({"output_dir": ""}, "output_dir"),
+     ({"keep_checkpoints": "no"}, "keep_checkpoints must be true or false, got 'no'")],
 )
 def test_bad_suite_config_names_the_field(kwargs, message):
     with pytest.raises(ValueError, match=message):

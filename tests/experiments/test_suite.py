@@ -15,6 +15,7 @@ from aac_rl.experiments.plan import plan
 from aac_rl.experiments.populations import Population, group_populations, unit_ids
 from aac_rl.experiments.spec import SuiteSpec
 from aac_rl.experiments.worker import run_job
+from aac_rl.train.checkpoint import CHECKPOINT_NAME, NETWORKS_NAME
 from aac_rl.train.config import load_config
 
 
@@ -88,6 +89,28 @@ def test_smoke_suite_then_plot_then_nothing_to_redo(tmp_path, capsys):
     assert again["source_frames"] == 400
     assert OmegaConf.load(suite / "transfer/single_to_dual/td3/retrain/seed1/config.yaml"
                           ).init_from == str(results / "train/td3/single_f05_c1/seed1")
+
+
+def test_a_suite_that_keeps_no_checkpoints_still_runs_its_transfers(tmp_path, capsys):
+    """keep_checkpoints=false: every finished run's resume state goes (members' checkpoints,
+    populations' checkpoints and buffers) as the run finishes; the results stay, the sources'
+    networks feed their transfers, and an extension is refused with the reason."""
+    suite = tmp_path / "smoke"
+    args = ["suite", "experiment=smoke", f"output_dir={suite}", "results_dir=null"]
+    assert main([*args, "jobs=2", "keep_checkpoints=false"]) == 0
+    assert "16 done" in capsys.readouterr().out
+    left = [p for p in suite.rglob("*")]
+    assert not [p for p in left if p.name == CHECKPOINT_NAME
+                or p.name.startswith(("population-", "buffer"))]
+    summaries = [p for p in left if p.name == "summary.json"]
+    assert len(summaries) == 12 and len([p for p in left if p.name == "evaluation.json"]) == 4
+    assert len([p for p in left if p.name == NETWORKS_NAME]) == 12  # every finished run's
+    retrain = suite / "transfer/single_to_dual/td3/retrain/seed1/summary.json"
+    assert json.loads(retrain.read_text())["source_frames"] == 400
+
+    assert main([*args, "experiment.frames=600"]) == 2
+    assert "no checkpoint to extend it from (deleted by keep_checkpoints=false?)" \
+        in capsys.readouterr().err
 
 
 def test_interrupted_run_resumes_to_the_uninterrupted_result(tmp_path, killed_at_evaluation):
