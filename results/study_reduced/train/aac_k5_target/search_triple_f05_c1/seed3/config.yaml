@@ -9,7 +9,9 @@ eval_episodes: 10
 checkpoint_every: 10000
 save_replay_buffer: true
 init_from: null
-output_dir: /work/suites/study_reduced/train/aac_k5_target/search_triple_f05_c1/seed3
+transfer_learning_starts: 0
+transfer_critic_warmup: 0
+output_dir: /work/suites/tc_aac_k5_target/train/aac_k5_target/search_triple_f05_c1/seed3
 device: cpu
 progress: false
 env:
