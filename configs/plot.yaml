@@ -9,6 +9,7 @@ defaults:
   - experiment: null
   - _self_
 
+algorithms: null           # report only these of the suite's algorithms, e.g. '[td3,aac_k5]' (null: all)
 # The keys below are those of aac_rl.experiments.ReportConfig.
 suite_dir: ???
 output_dir: null           # default: <suite_dir>/report

@@ -8,8 +8,12 @@ wait until a command runs: ``aac-rl --help`` stays fast.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from omegaconf import DictConfig, OmegaConf
+
+if TYPE_CHECKING:
+    from aac_rl.experiments.spec import SuiteSpec
 
 
 def suite_command(overrides: Sequence[str], *, print_only: bool = False) -> int:
@@ -22,7 +26,7 @@ def suite_command(overrides: Sequence[str], *, print_only: bool = False) -> int:
         print(OmegaConf.to_yaml(cfg, resolve=True))
         return 0
     data = OmegaConf.to_container(cfg, resolve=True)
-    spec = SuiteSpec.from_dict(data.pop("experiment"))
+    spec = _selected(SuiteSpec.from_dict(data.pop("experiment")), data.pop("algorithms"))
     try:
         result = run_suite(spec, SuiteConfig(**data))
     except ImportError as error:  # backend=ray without Ray installed
@@ -32,6 +36,7 @@ def suite_command(overrides: Sequence[str], *, print_only: bool = False) -> int:
 
 def plot_command(overrides: Sequence[str], *, print_only: bool = False) -> int:
     """Figures and results table of a suite: aac-rl plot suite_dir=suites/paper_curves"""
+    from aac_rl.experiments.manifest import read_manifest
     from aac_rl.experiments.report import ReportConfig, make_report
     from aac_rl.experiments.spec import SuiteSpec
 
@@ -40,11 +45,17 @@ def plot_command(overrides: Sequence[str], *, print_only: bool = False) -> int:
         print(OmegaConf.to_yaml(cfg, resolve=True))
         return 0
     data = OmegaConf.to_container(cfg, resolve=True)
-    experiment = data.pop("experiment", None)
-    spec = SuiteSpec.from_dict(experiment) if experiment else None
-    for path in make_report(ReportConfig.from_dict(data), spec=spec):
+    experiment, algorithms = data.pop("experiment", None), data.pop("algorithms")
+    config = ReportConfig.from_dict(data)
+    spec = SuiteSpec.from_dict(experiment) if experiment else read_manifest(config.suite_dir)
+    for path in make_report(config, spec=_selected(spec, algorithms)):
         print(path)
     return 0
+
+
+def _selected(spec: SuiteSpec, algorithms: list[str] | None) -> SuiteSpec:
+    """The command's ``algorithms=[...]``: the preset's algorithms to run or report (null: all)."""
+    return spec if algorithms is None else spec.select(algorithms)
 
 
 def _compose(name: str, overrides: Sequence[str]) -> DictConfig:

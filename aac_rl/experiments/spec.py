@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -109,7 +109,7 @@ class ClaimSpec:
     transferred policy is worth starting from.
 
     Its form is validated with the suite; the names it uses are checked when it is judged,
-    so that a suite trimmed on the command line (``~experiment.algorithms.ddpg``) still runs,
+    so that a suite trimmed on the command line (``algorithms=[td3]``) still runs,
     and its report lists the claims it cannot judge and why."""
 
     name: str
@@ -252,6 +252,31 @@ class SuiteSpec:
     def curves(self) -> tuple[Condition, ...]:
         """The (task, setting) grid of the learning curves."""
         return tuple(Condition(t, s) for t in self.tasks for s in self.settings)
+
+    def select(self, labels: Sequence[str]) -> SuiteSpec:
+        """The suite cut down to the algorithms ``labels`` (``aac-rl suite|plot
+        'algorithms=[td3,aac_k5]'``), in the preset's order: a transfer keeps the selected of
+        its algorithms and is dropped if it has none. A suite is run in parts this way, one
+        algorithm per process, and each part's report or its missing runs read the same.
+        Claims are kept: those naming an algorithm left out are reported as not judged."""
+        where = "algorithms"
+        labels = [_name(label, where) for label in _sequence(labels, where)]
+        unknown = sorted(set(labels) - set(self.algorithms))
+        if not labels or unknown:
+            raise ValueError(f"{where}={labels} is invalid: {unknown or 'empty'}; allowed: a "
+                             f"non-empty list of experiment.algorithms {list(self.algorithms)}")
+        transfers = []
+        for transfer in self.transfers:
+            kept = tuple(a for a in transfer.algorithms if a in labels)
+            if not transfer.algorithms:
+                transfers.append(transfer)  # all of the suite's, i.e. the selected ones
+            elif kept:
+                transfers.append(replace(transfer, algorithms=kept))
+        if not self.tasks and not transfers:
+            raise ValueError(f"{where}={labels}: none of experiment.transfers moves their "
+                             "policies and the suite has no learning curves; it would run nothing")
+        return replace(self, transfers=tuple(transfers),
+                       algorithms={a: o for a, o in self.algorithms.items() if a in labels})
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> SuiteSpec:

@@ -9,8 +9,8 @@
 # 1.2 h (online snapshots 1.8 + 1.3 h); the whole panel (11 algorithms, 55 runs) ~35 h. Run
 # here for TD3 and both AAC K = 5 variants (docs/RESULTS.md, "At the paper's 1e5 frames", has
 # the commands):
-#   aac-rl suite experiment=study_paper_frames '~experiment.algorithms.ddpg' ... (all but td3)
-#   aac-rl plot suite_dir=results/study_paper_frames '~experiment.algorithms.ddpg' ... (the same)
+#   aac-rl suite experiment=study_paper_frames 'algorithms=[td3]'
+#   aac-rl plot suite_dir=results/study_paper_frames experiment=study_paper_frames 'algorithms=[td3,aac_k5,aac_k5_target]'
 defaults:
   - study_reduced
   - _self_

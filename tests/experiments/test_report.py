@@ -129,6 +129,20 @@ def test_plot_reports_a_folder_against_a_named_preset(synthetic_suite, tmp_path)
     assert "| aac_k2 | 2 |" in table  # seeds 0 and 1 of the folder's three
 
 
+def test_plot_reports_some_of_a_folders_algorithms(synthetic_suite, tmp_path):
+    from aac_rl.cli import main
+
+    def table(name, *selection):
+        assert main(["plot", f"suite_dir={synthetic_suite}", f"output_dir={tmp_path / name}",
+                     *selection, "bootstrap_resamples=50"]) == 0
+        return (tmp_path / name / "results.md").read_text()
+
+    whole, td3_only = table("whole"), table("td3_only", "algorithms=[td3]")
+    assert "| aac_k2 |" in whole and "aac_k2" not in td3_only
+    td3_rows = [line for line in whole.splitlines() if line.startswith("| td3")]
+    assert td3_rows and all(line in td3_only for line in td3_rows if "P(better" not in line)
+
+
 def test_critic_estimates_are_drawn_on_a_symlog_axis():
     assert y_scale("train/pred_value") == y_scale("train/target_value") == "symlog"
     assert y_scale("eval/success_rate") == y_scale("train/loss_critic") == "linear"

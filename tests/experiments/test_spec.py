@@ -77,6 +77,44 @@ def test_duplicate_transfer_names_are_rejected():
         SuiteSpec.from_dict(preset(transfers=[transfer, transfer]))
 
 
+def test_a_selection_keeps_the_chosen_algorithms_in_the_presets_order_and_their_transfers():
+    source, target = {"task": "single", "setting": "f05_c1"}, {"task": "dual", "setting": "f05_c1"}
+    spec = SuiteSpec.from_dict(preset(
+        algorithms={"td3": ["algo=td3"], "aac_k2": ["algo=aac"], "ddpg": ["algo=ddpg"]},
+        transfers=[{"name": "every", "source": source, "target": target},
+                   {"name": "td3_only", "source": source, "target": target, "algorithms": ["td3"]},
+                   {"name": "both", "source": source, "target": target,
+                    "algorithms": ["td3", "aac_k2"]}]))
+    part = spec.select(["ddpg", "aac_k2"])
+    assert list(part.algorithms) == ["aac_k2", "ddpg"]
+    assert part.algorithms["ddpg"] == ("algo=ddpg",)
+    assert [(t.name, t.algorithms) for t in part.transfers] == [
+        ("every", ()), ("both", ("aac_k2",))]
+    assert part.curves == spec.curves and part.claims == spec.claims
+    assert spec.select(list(spec.algorithms)) == spec
+
+
+@pytest.mark.parametrize(
+    ("labels", "message"),
+    [(["sac"], r"algorithms=\['sac'\] is invalid: \['sac'\]; allowed: a non-empty list of "
+               r"experiment.algorithms \['td3', 'aac_k2'\]"),
+     ([], r"algorithms=\[\] is invalid: empty"),
+     ("td3", r"algorithms must be a list, got 'td3'")],
+)
+def test_a_bad_selection_names_the_field_and_the_labels(labels, message):
+    with pytest.raises(ValueError, match=message):
+        SuiteSpec.from_dict(preset()).select(labels)
+
+
+def test_a_selection_that_leaves_a_transfer_only_suite_nothing_to_run_is_refused():
+    spec = SuiteSpec.from_dict(preset(tasks=[], settings=[], transfers=[
+        {"name": "x", "source": {"task": "single", "setting": "f05_c1"},
+         "target": {"task": "dual", "setting": "f05_c1"}, "algorithms": ["td3"]}]))
+    assert [t.name for t in spec.select(["td3"]).transfers] == ["x"]
+    with pytest.raises(ValueError, match=r"algorithms=\['aac_k2'\]: .* it would run nothing"):
+        spec.select(["aac_k2"])
+
+
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [({"jobs": 0}, "jobs=0 is invalid"), ({"backend": "slurm"}, "backend='slurm' is invalid"),

@@ -242,6 +242,21 @@ def test_failures_are_logged_in_the_run_folder_and_fail_the_suite(tmp_path, monk
     assert not (first / "error.log").exists()  # the retry's success clears it
 
 
+def test_a_suite_run_for_some_of_its_algorithms_plans_their_runs_only(tmp_path, capsys):
+    assert main(["suite", "experiment=smoke", "algorithms=[aac_k2]", f"output_dir={tmp_path}",
+                 "results_dir=null", "dry_run=true"]) == 0
+    listing = capsys.readouterr().out
+    # aac_k2's half of smoke: 2 curves, and on the transfer 2 tests, 2 re-trains, 2 from scratch
+    assert "8 runs: 0 finished, 0 to resume, 8 to start" in listing
+    assert "  new    transfer/single_to_dual/aac_k2/retrain/seed1" in listing
+    assert "td3" not in listing
+    assert main(["suite", "experiment=smoke", "algorithms=[sac]", f"output_dir={tmp_path}",
+                 "results_dir=null"]) == 2
+    assert "algorithms=['sac'] is invalid: ['sac']; allowed: a non-empty list of " \
+        "experiment.algorithms ['td3', 'aac_k2']" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())  # refused before any work
+
+
 def test_runs_differing_only_in_seed_train_as_populations(tmp_path):
     spec = smoke_spec()
     tickets = plan(spec, tmp_path)
