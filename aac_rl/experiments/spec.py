@@ -256,9 +256,10 @@ class SuiteSpec:
     def select(self, labels: Sequence[str]) -> SuiteSpec:
         """The suite cut down to the algorithms ``labels`` (``aac-rl suite|plot
         'algorithms=[td3,aac_k5]'``), in the preset's order: a transfer keeps the selected of
-        its algorithms and is dropped if it has none. A suite is run in parts this way, one
-        algorithm per process, and each part's report or its missing runs read the same.
-        Claims are kept: those naming an algorithm left out are reported as not judged."""
+        its algorithms and is dropped if it has none. This is how a suite is run in parts (one
+        algorithm per lane, say) and how part of a folder is reported; the runs it keeps are
+        the whole suite's, folder for folder. Claims are kept: those naming an algorithm left
+        out are reported as not judged, with the missing names."""
         where = "algorithms"
         labels = [_name(label, where) for label in _sequence(labels, where)]
         unknown = sorted(set(labels) - set(self.algorithms))
