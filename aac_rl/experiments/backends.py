@@ -3,7 +3,8 @@
 Both run *units*: a population of training runs (:mod:`aac_rl.experiments.populations`) or
 a single ticket (a test). Neither backend schedules anything itself. Locally,
 ``concurrent.futures`` runs the units whose source runs have finished in ``jobs`` worker
-processes (``spawn``-started, as torchrl requires); on Ray, each unit is a task whose arguments
+processes (``spawn``-started, as torchrl requires, and ending with the suite's process:
+:func:`worker_pool`); on Ray, each unit is a task whose arguments
 include the object references of the units holding its sources, so Ray's own scheduler orders
 and places them. Both report every outcome through ``on_outcome`` as
 soon as it is known, in completion order.
@@ -12,6 +13,9 @@ soon as it is known, in completion order.
 from __future__ import annotations
 
 import multiprocessing
+import os
+import threading
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -28,8 +32,7 @@ def run_local(units: Sequence[Unit], *, jobs: int, on_outcome: OnOutcome) -> Non
     waiting = list(units)
     pending_ids = {run_id for unit in units for run_id in unit_ids(unit)}
     results: dict[str, Outcome] = {}
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+    with worker_pool(jobs) as pool:
         running: dict[Future, Unit] = {}
         while waiting or running:
             for unit in list(waiting):
@@ -53,6 +56,31 @@ def run_local(units: Sequence[Unit], *, jobs: int, on_outcome: OnOutcome) -> Non
                     outcomes = [Outcome(run_id, "failed", error=f"worker process died: {error}")
                                 for run_id in unit_ids(unit)]
                 _report(outcomes, results, on_outcome)
+
+
+def worker_pool(jobs: int) -> ProcessPoolExecutor:
+    """``jobs`` ``spawn``-started worker processes that end when this process does.
+
+    A worker busy training never hears of its parent's death: a suite killed by a signal
+    (``kill``, the OOM killer) runs no shutdown, and its workers would train on unseen, using
+    the cores, with results that no one copies into the results folder. So each worker
+    watches its parent (:func:`exit_with_parent`); a run cut short this way resumes from its
+    last checkpoint in the next suite, as after any kill.
+    """
+    context = multiprocessing.get_context("spawn")
+    return ProcessPoolExecutor(max_workers=jobs, mp_context=context,
+                               initializer=exit_with_parent, initargs=(os.getpid(),))
+
+
+def exit_with_parent(parent: int, interval: float = 1.0) -> None:
+    """End this process within ``interval`` seconds of process ``parent`` ending (POSIX, where
+    an orphan is handed to another parent), from a daemon thread started here."""
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(interval)
+        os._exit(1)  # no clean-up to wait for: checkpoints are written to a file and renamed
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
 def run_ray(units: Sequence[Unit], *, address: str | None, num_cpus: int,
