@@ -268,10 +268,11 @@ class SuiteSpec:
                              f"non-empty list of experiment.algorithms {list(self.algorithms)}")
         transfers = []
         for transfer in self.transfers:
-            kept = tuple(a for a in transfer.algorithms if a in labels)
             if not transfer.algorithms:
                 transfers.append(transfer)  # all of the suite's, i.e. the selected ones
-            elif kept:
+                continue
+            kept = tuple(a for a in transfer.algorithms if a in labels)
+            if kept:
                 transfers.append(replace(transfer, algorithms=kept))
         if not self.tasks and not transfers:
             raise ValueError(f"{where}={labels}: none of experiment.transfers moves their "
