@@ -21,15 +21,16 @@ DRIVER = textwrap.dedent("""
 
 
 def running(pid: int) -> bool:
-    """Whether ``pid`` is a live process (an exited one no one has reaped yet is not)."""
-    stat = Path(f"/proc/{pid}/stat")
-    if stat.exists():
-        return stat.read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    """Whether ``pid`` is a live process; an exited one that its new parent has not reaped yet
+    (a zombie) is not."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
-    return True
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return not Path("/proc").is_dir()  # reaped meanwhile, or no /proc to tell (macOS)
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="an orphan keeps its parent id on Windows")
