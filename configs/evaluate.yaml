@@ -10,4 +10,5 @@ checkpoint: ???
 episodes: 20
 seed: 12345
 video: false
+per_episode: false         # also write each episode's outcome, end pose, action saturation, option use
 output: null               # where to write the metrics JSON (default: next to the checkpoint)

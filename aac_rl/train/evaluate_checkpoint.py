@@ -5,12 +5,17 @@ The agent is rebuilt from the algorithm config saved with the run, its trained n
 training), and its deterministic policy evaluated with the same protocol as during training
 (``evaluate_batched``: ``episodes`` episodes seeded from ``seed``, stepped as one batched env).
 The observation is the same 12-D state whatever the number of pegs, so a single-peg policy can
-be tested on the dual or triple task.
+be tested on the dual or triple task. ``per_episode=true`` adds each episode's
+:class:`~aac_rl.train.evaluation.EpisodeRecord` (outcome, end pose, action saturation, option
+use): with ``seed`` set to the run's seed + ``EVAL_SEED_OFFSET`` and ``episodes`` to its
+``eval_episodes``, these are the episodes of the run's own evaluations, so a collapse in its
+curve can be looked at episode by episode.
 """
 
 from __future__ import annotations
 
 import json
+from dataclasses import asdict
 from pathlib import Path
 
 import imageio.v2 as imageio
@@ -22,7 +27,7 @@ from aac_rl.envs import PegInHoleConfig, RandomizationConfig
 from aac_rl.train.builders import make_agent, make_agent_env, make_population_eval_env
 from aac_rl.train.checkpoint import load_networks, networks_path
 from aac_rl.train.config import Experiment
-from aac_rl.train.evaluation import evaluate_batched
+from aac_rl.train.evaluation import EpisodeRecord, EvalResult, episode_seeds, rollout_batched
 from aac_rl.train.trainer import SOURCE_FRAMES_KEY
 
 
@@ -46,10 +51,12 @@ def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
     episodes = make_population_eval_env(
         env_config, randomization, agent, seeds=[cfg.seed], episodes=cfg.episodes
     )
-    (result,) = evaluate_batched(
+    (rollouts,) = rollout_batched(
         episodes, agent.policy, seeds=[cfg.seed], max_steps=env_config.episode_steps
     )
+    action_bound = episodes.action_spec_unbatched.high
     episodes.close()
+    result = EvalResult.from_episodes(rollouts)
     setting = f"{env_config.n_pegs}peg_f{env_config.friction}_c{env_config.clearance_mm}"
     metrics = {
         "checkpoint": str(source),
@@ -59,6 +66,14 @@ def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
         "clearance_mm": env_config.clearance_mm,
         **result.as_metrics(),
     }
+    if cfg.per_episode:
+        metrics["episodes"] = [
+            asdict(EpisodeRecord.from_episode(
+                rollout, seed=int(seed), observation_scale=trained.algo.observation_scale,
+                action_bound=action_bound,
+            ))
+            for rollout, seed in zip(rollouts, episode_seeds(cfg.seed, cfg.episodes))
+        ]
     output = Path(cfg.output) if cfg.output else run_dir / f"evaluate_{setting}.json"
     output.write_text(json.dumps(metrics, indent=2))
     if cfg.video:

@@ -30,8 +30,30 @@ from tensordict.nn import TensorDictModuleBase
 from torchrl.envs import EnvBase, TransformedEnv
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-from aac_rl.envs import BatchedPegInHoleEnv
+from aac_rl.envs import OBSERVATION_NAMES, BatchedPegInHoleEnv
 from aac_rl.envs.batched import check_seeds
+from aac_rl.hrl.option_actor import OPTION_KEY, OPTION_LOGITS_KEY
+
+OUTCOMES: tuple[str, ...] = ("success", "unsafe", "unstable", "time_out")
+"""How an episode ends: the pegs inserted; a force or torque bound crossed (the task's safety
+termination); the physics diverged; or the step budget ran out with none of these — a policy
+that jams in the hole's mouth and one that lifts the pegs away both end here."""
+
+SATURATION = 0.95
+"""An action entry counts as saturated at this fraction of its bound or beyond."""
+
+
+def episode_outcome(episode: TensorDictBase) -> str:
+    """The :data:`OUTCOMES` entry of a rollout ``[T]`` that ends at its first ``done`` (or where
+    the step budget ran out)."""
+    final = episode[-1]["next"]
+    if final["success"].item():
+        return "success"
+    if final["unstable"].item():
+        return "unstable"
+    if final["terminated"].item():
+        return "unsafe"
+    return "time_out"
 
 
 @dataclass(frozen=True)
@@ -45,6 +67,10 @@ class EvalResult:
     mean_peak_force: float
     """Mean over episodes of the largest contact force (N) seen in the episode."""
     unstable_episodes: int
+    unsafe_episodes: int
+    """Episodes ended by a force or torque bound."""
+    timeout_episodes: int
+    """Episodes that used the whole step budget without inserting (see :data:`OUTCOMES`)."""
 
     def as_metrics(self, prefix: str = "eval") -> dict[str, float]:
         return {f"{prefix}/{name}": float(value) for name, value in asdict(self).items()}
@@ -58,6 +84,7 @@ class EvalResult:
         successes = [bool(final["success"].item()) for final in finals]
         success_lengths = [episode.shape[0] for episode, ok in zip(episodes, successes) if ok]
         peak_forces = [episode["next", "max_force"].max().item() for episode in episodes]
+        outcomes = [episode_outcome(episode) for episode in episodes]
         return cls(
             episodes=len(episodes),
             success_rate=sum(successes) / len(episodes),
@@ -67,7 +94,69 @@ class EvalResult:
                 sum(success_lengths) / len(success_lengths) if success_lengths else float("nan")
             ),
             mean_peak_force=sum(peak_forces) / len(episodes),
-            unstable_episodes=sum(int(final["unstable"].item()) for final in finals),
+            unstable_episodes=outcomes.count("unstable"),
+            unsafe_episodes=outcomes.count("unsafe"),
+            timeout_episodes=outcomes.count("time_out"),
+        )
+
+
+@dataclass(frozen=True)
+class EpisodeRecord:
+    """One evaluation episode in detail: *how* a policy fails, which a success rate hides.
+
+    A policy at 0% may jam the pegs in the hole's mouth or lift them out of reach; both end
+    as a time-out, and only the end pose tells them apart.
+    """
+
+    seed: int
+    outcome: str
+    """One of :data:`OUTCOMES`."""
+    steps: int
+    episode_return: float
+    peak_force: float
+    """Largest contact force (N) of the episode."""
+    final_observation: dict[str, float]
+    """The observation after the last step in the task's units (mm, deg, N, Nm: the agent's
+    observation scaling undone), by :data:`~aac_rl.envs.OBSERVATION_NAMES`: the peg tips'
+    centroid relative to the nominal hole top, the holder's angles, the F/T reading."""
+    action_saturation: float
+    """Share of the action entries at :data:`SATURATION` of their bound or beyond."""
+    option_steps: list[int] | None
+    """adInfoHRL: steps each option acted; ``None`` for a flat policy."""
+
+    @classmethod
+    def from_episode(
+        cls,
+        episode: TensorDictBase,
+        *,
+        seed: int,
+        observation_scale: Sequence[float],
+        action_bound: torch.Tensor,
+    ) -> EpisodeRecord:
+        """Args:
+            episode: a rollout ``[T]`` of the agent's env, ending at its first ``done``.
+            seed: the episode's seed.
+            observation_scale: the agent's observation divisors (empty: none).
+            action_bound: the action spec's upper bound (a symmetric box).
+        """
+        final = episode[-1]["next", "observation"]
+        if observation_scale:
+            final = final * torch.as_tensor(observation_scale, dtype=final.dtype)
+        actions = episode["action"]
+        option_steps = None
+        if OPTION_KEY in episode.keys():
+            options = episode[OPTION_KEY].reshape(-1)
+            num_options = episode[OPTION_LOGITS_KEY].shape[-1]
+            option_steps = torch.bincount(options, minlength=num_options).tolist()
+        return cls(
+            seed=seed,
+            outcome=episode_outcome(episode),
+            steps=episode.shape[0],
+            episode_return=episode["next", "reward"].sum().item(),
+            peak_force=episode["next", "max_force"].max().item(),
+            final_observation=dict(zip(OBSERVATION_NAMES, final.tolist())),
+            action_saturation=(actions.abs() >= SATURATION * action_bound).float().mean().item(),
+            option_steps=option_steps,
         )
 
 
@@ -104,12 +193,21 @@ def episode_seeds(seeds: int | Sequence[int], episodes: int) -> np.ndarray:
     return grid if np.ndim(seeds) else grid[0]
 
 
-@torch.no_grad()
 def evaluate_batched(
     env: EnvBase, policy: TensorDictModuleBase, *, seeds: Sequence[int], max_steps: int
 ) -> list[EvalResult]:
     """Evaluate N runs at once: ``len(seeds)`` runs x E deterministic episodes, one
-    :class:`EvalResult` per run.
+    :class:`EvalResult` per run (the episodes of :func:`rollout_batched`)."""
+    runs = rollout_batched(env, policy, seeds=seeds, max_steps=max_steps)
+    return [EvalResult.from_episodes(episodes) for episodes in runs]
+
+
+@torch.no_grad()
+def rollout_batched(
+    env: EnvBase, policy: TensorDictModuleBase, *, seeds: Sequence[int], max_steps: int
+) -> list[list[TensorDictBase]]:
+    """The evaluation episodes of N runs at once: ``len(seeds)`` runs x E deterministic
+    episodes, per run a list of E rollouts ``[T]``, each ending at its first ``done``.
 
     Args:
         env: a batched env of batch ``[N, E]`` (``make_batched_env(config, randomization=...,
@@ -146,5 +244,4 @@ def evaluate_batched(
     # Each episode ends at its first done; after it, rollout repeats the last step.
     done = rollout["next", "done"].squeeze(-1)
     lengths = torch.where(done.any(-1), done.int().argmax(-1) + 1, done.shape[-1])
-    return [EvalResult.from_episodes([rollout[n, e, : lengths[n, e]] for e in range(episodes)])
-            for n in range(runs)]
+    return [[rollout[n, e, : lengths[n, e]] for e in range(episodes)] for n in range(runs)]

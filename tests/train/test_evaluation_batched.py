@@ -8,7 +8,7 @@ import dataclasses
 import numpy as np
 import pytest
 import torch
-from tensordict import TensorDictBase
+from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
@@ -21,7 +21,13 @@ from aac_rl.envs import (
     make_env,
 )
 from aac_rl.hrl import AdInfoHRLConfig, make_adinfohrl_agent
-from aac_rl.train.evaluation import EvalResult, episode_seeds, evaluate_batched
+from aac_rl.train.evaluation import (
+    OUTCOMES,
+    EvalResult,
+    episode_outcome,
+    episode_seeds,
+    evaluate_batched,
+)
 
 CONFIG = PegInHoleConfig(episode_steps=50, ft_noise_n=0.1)
 RANDOMIZATION = RandomizationConfig(friction=(0.3, 0.8), hole_noise_mm=(0.0, 4.0))
@@ -94,6 +100,44 @@ def test_a_short_step_budget_cuts_every_episode_as_the_single_rollout_does():
         expected = _one_by_one(seed, 2, 1.0, max_steps=5)
         np.testing.assert_equal(dataclasses.asdict(result), dataclasses.asdict(expected))
         assert result.success_rate == 0.0
+
+
+def _ending(*, success=False, unstable=False, terminated=False, steps=3) -> TensorDict:
+    """A rollout [steps] whose last step has the given flags (the task's: an unstable or
+    successful step is also terminated)."""
+    flags = {"success": success, "unstable": unstable, "terminated": terminated}
+    nxt = {k: torch.zeros(steps, 1, dtype=torch.bool) for k in flags}
+    for key, value in flags.items():
+        nxt[key][-1] = value
+    return TensorDict({"next": nxt}, batch_size=[steps])
+
+
+def test_an_episode_ends_in_exactly_one_outcome():
+    endings = {
+        "success": _ending(success=True, terminated=True),
+        "unstable": _ending(unstable=True, terminated=True),
+        "unsafe": _ending(terminated=True),
+        "time_out": _ending(),
+    }
+    assert set(endings) == set(OUTCOMES)
+    for outcome, episode in endings.items():
+        assert episode_outcome(episode) == outcome
+    # Only the last step counts: a flag raised earlier (a reset's leftovers) does not.
+    early = _ending()
+    early["next", "terminated"][0] = True
+    assert episode_outcome(early) == "time_out"
+
+
+def test_the_outcome_counts_add_up_to_the_episodes():
+    env = make_batched_env(CONFIG, randomization=RANDOMIZATION,
+                           seeds=episode_seeds([7, 8, 9], 4))
+    results = evaluate_batched(env, SlowedInsertion([1.0, 0.7, 0.3]), seeds=[7, 8, 9],
+                               max_steps=CONFIG.episode_steps)
+    for result in results:
+        failures = result.unsafe_episodes + result.unstable_episodes + result.timeout_episodes
+        assert result.success_rate * result.episodes + failures == result.episodes
+    # The slowest run never inserts within the budget: every episode is a time-out.
+    assert results[2].timeout_episodes == 4
 
 
 def test_episode_seeds():

@@ -144,3 +144,30 @@ def test_the_agents_observation_scaling_travels_with_its_checkpoint(tiny_overrid
     replayed = evaluate_checkpoint(cfg, use_run_env=True)
     for name in ("eval/success_rate", "eval/mean_return", "eval/mean_peak_force"):
         assert replayed[name] == pytest.approx(last[name], rel=1e-6), name
+
+
+def test_per_episode_records_detail_the_evaluation(tiny_overrides, tmp_path):
+    """`aac-rl evaluate per_episode=true`: one record per episode, agreeing with the summary;
+    the end pose in the task's millimetres (the agent's observation scaling undone: a
+    success ends at the goal depth, 40 mm below the hole top, not at 40 / 20); adInfoHRL's
+    option use over the episode's steps."""
+    scale = "algo.observation_scale=[2,2,20,5,5,5,5,5,10,0.2,0.2,0.2]"
+    _run(tiny_overrides("algo=adinfohrl", "algo.num_options=3", scale,
+                        "algo.actor_last_layer_init=0", run="hrl"))
+    cfg = load_config("evaluate", [f"checkpoint={tmp_path / 'hrl'}", "episodes=3",
+                                   "per_episode=true"])
+    metrics = evaluate_checkpoint(cfg, use_run_env=True)
+    records = metrics["episodes"]
+    assert len(records) == 3
+    outcomes = [record["outcome"] for record in records]
+    assert outcomes.count("success") / 3 == metrics["eval/success_rate"]
+    assert outcomes.count("time_out") == metrics["eval/timeout_episodes"]
+    mean_return = sum(record["episode_return"] for record in records) / 3
+    assert mean_return == pytest.approx(metrics["eval/mean_return"], abs=1e-6)
+    assert "success" in outcomes, outcomes  # the residual policy starts as the controller
+    goal = -Experiment.from_config(load_config("train", tiny_overrides())).env.goal_depth_mm
+    for record in records:
+        depth = record["final_observation"]["z_mm"]
+        assert (depth <= goal) == (record["outcome"] == "success"), (depth, record["outcome"])
+        assert len(record["option_steps"]) == 3 and sum(record["option_steps"]) == record["steps"]
+        assert 0.0 <= record["action_saturation"] <= 1.0
