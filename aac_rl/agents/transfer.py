@@ -3,10 +3,11 @@
 A transfer (paper Figs. 6-8: a policy tested, or re-trained, on another task) starts from what
 a source run learnt, not from where its optimiser was: the source's online networks (actor,
 critics, adInfoHRL's option network) are loaded into a fresh agent, every target network and
-AAC critic snapshot starts as a copy of the network it follows — the state a run is built in —
-and the optimisers, the exploration schedule and the update counters start afresh, as in a
-fine-tuning from published weights. So the networks alone (1-4 MB per run at 400-300, a quarter
-to a tenth of a checkpoint) are all a transfer reads, and sources trained for different numbers
+AAC critic snapshot starts as a copy of the network it follows — the state a run is built
+in; only targets the policy acts through (adInfoHRL's gating) are loaded as trained — and the
+optimisers, the exploration schedule and the update counters start afresh, as in a
+fine-tuning from published weights. So the networks alone (1-9 MB per run at 400-300, a fraction
+of a checkpoint) are all a transfer reads, and sources trained for different numbers
 of updates can be re-trained side by side in one population.
 
 Both functions work on an agent's ``state_dict`` (a population of one's, for a population
@@ -30,11 +31,16 @@ def trained_networks(state: dict[str, Any], names: Sequence[str]) -> dict[str, A
     return {"loss": {k: v for k, v in state["loss"].items() if k.startswith(prefixes)}}
 
 
-def start_from(fresh: dict[str, Any], networks: dict[str, Any], names: Sequence[str]
-               ) -> dict[str, Any]:
+def start_from(fresh: dict[str, Any], networks: dict[str, Any], names: Sequence[str],
+               acting_targets: Sequence[str] = ()) -> dict[str, Any]:
     """``fresh`` (a newly built agent's state) with the trained ``networks`` (those of
     :func:`trained_networks` for the same ``names``) loaded, and every target and snapshot
     entry set to a copy of the network it copies.
+
+    ``acting_targets`` names target networks the policy acts through (adInfoHRL's gating scores
+    its options with the target critic and heads): when ``networks`` holds them they are
+    loaded as trained, so the loaded policy is the trained one; networks saved without them
+    (older runs) start them as copies, as any other target.
 
     Raises:
         KeyError: ``networks`` lacks an entry of the fresh agent's networks, or has one they
@@ -43,11 +49,13 @@ def start_from(fresh: dict[str, Any], networks: dict[str, Any], names: Sequence[
     """
     loss, trained = dict(fresh["loss"]), networks["loss"]
     expected = trained_networks(fresh, names)["loss"].keys()
-    if expected != trained.keys():
-        missing, extra = sorted(expected - trained.keys()), sorted(trained.keys() - expected)
+    optional = trained_networks(fresh, acting_targets)["loss"].keys()
+    if not expected <= trained.keys() <= expected | optional:
+        missing = sorted(expected - trained.keys())
+        extra = sorted(trained.keys() - expected - optional)
         raise KeyError(f"the networks do not match: missing {missing}, unexpected {extra}")
     for key, value in loss.items():
-        source = trained.get(_copied(key))
+        source = trained.get(key, trained.get(_copied(key)))
         if source is None:  # the loss's own buffers (action bounds, gamma) stay as built
             continue
         if source.shape != value.shape[value.ndim - source.ndim:]:

@@ -53,6 +53,10 @@ ACTION_KEY = "action"
 _NETWORKS = ("actor_network_params", "qvalue_network_params", "option_network")
 """The loss's trained networks; its target actor and critics copy the first two."""
 
+_ACTING_TARGETS = ("target_actor_network_params", "target_qvalue_network_params")
+"""The targets the policy acts through: the gating scores each option by the target critic's
+Q1 of the target head's action, so they are part of the trained policy."""
+
 
 class AdInfoHRLAgent:
     """Implements :class:`aac_rl.agents.base.Agent`; build it with :func:`make_adinfohrl_agent`."""
@@ -257,13 +261,17 @@ class AdInfoHRLAgent:
 
     def networks_of(self, state: dict[str, Any]) -> dict[str, Any]:
         """The trained networks (option policies, critics, option network) in a
-        :meth:`state_dict`: what a transfer starts from (:mod:`aac_rl.agents.transfer`)."""
-        return trained_networks(state, _NETWORKS)
+        :meth:`state_dict`, with the target heads and critics the gating acts through: what
+        a transfer starts from and ``aac-rl evaluate`` tests (:mod:`aac_rl.agents.transfer`)."""
+        return trained_networks(state, (*_NETWORKS, *_ACTING_TARGETS))
 
     def load_networks(self, networks: dict[str, Any]) -> None:
-        """Start this freshly built agent from trained ``networks``: the targets become
-        copies of them; optimisers, the option buffer and the schedules stay fresh."""
-        self.load_state_dict(start_from(self.state_dict(), networks, _NETWORKS))
+        """Start this freshly built agent from trained ``networks``: the gating's targets as
+        trained (as copies of the online networks for networks saved without them), the
+        optimisers, the option buffer and the schedules fresh."""
+        self.load_state_dict(
+            start_from(self.state_dict(), networks, _NETWORKS, acting_targets=_ACTING_TARGETS)
+        )
 
 
 def uniform_last_layer_(module: nn.Module, bound: float) -> None:

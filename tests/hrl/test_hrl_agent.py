@@ -189,20 +189,38 @@ def test_learns_pendulum_swing_up():
     assert sum(returns) / len(returns) > -400, returns
 
 
-def test_a_transfer_loads_the_three_networks_and_copies_them_into_the_targets(tiny_agent):
+def test_a_transfer_loads_the_networks_and_the_targets_the_gating_acts_through(tiny_agent):
     source, fresh = tiny_agent(2), tiny_agent(2)
     with torch.no_grad():  # trained networks: away from their targets and from a fresh agent
         for param in source.loss.parameters():
             param.add_(torch.randn_like(param))
     networks = source.networks_of(source.state_dict())
     assert {k.split(".")[0] for k in networks["loss"]} == {
-        "actor_network_params", "qvalue_network_params", "option_network"}
+        "actor_network_params", "qvalue_network_params", "option_network",
+        "target_actor_network_params", "target_qvalue_network_params"}
     fresh.load_networks(networks)
     loaded = fresh.state_dict()
-    for key, value in networks["loss"].items():
+    for key, value in networks["loss"].items():  # the targets as trained, not as copies
         torch.testing.assert_close(loaded["loss"][key], value, rtol=0, atol=0)
-        if f"target_{key}" in loaded["loss"]:
-            torch.testing.assert_close(loaded["loss"][f"target_{key}"], value, rtol=0, atol=0)
+    target = next(k for k in networks["loss"] if k.startswith("target_actor_network_params."))
+    assert not torch.equal(networks["loss"][target],
+                           networks["loss"][target.removeprefix("target_")])
     assert loaded["updates"] == 0 and not loaded["option_optimizer"]["state"]
     with pytest.raises(ValueError, match="trained shape"):
         tiny_agent(4).load_networks(networks)
+
+
+def test_networks_saved_without_the_targets_start_them_as_copies(tiny_agent):
+    """Runs saved before the targets were kept: their targets start as copies, as built."""
+    source, fresh = tiny_agent(2), tiny_agent(2)
+    with torch.no_grad():
+        for param in source.loss.parameters():
+            param.add_(torch.randn_like(param))
+    networks = source.networks_of(source.state_dict())
+    online = {"loss": {k: v for k, v in networks["loss"].items() if not k.startswith("target_")}}
+    fresh.load_networks(online)
+    loaded = fresh.state_dict()["loss"]
+    for key, value in online["loss"].items():
+        torch.testing.assert_close(loaded[key], value, rtol=0, atol=0)
+        if f"target_{key}" in loaded:
+            torch.testing.assert_close(loaded[f"target_{key}"], value, rtol=0, atol=0)

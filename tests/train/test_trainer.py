@@ -132,12 +132,14 @@ def test_option_network_metrics_reach_the_logger(tiny_overrides, tmp_path):
             "train/option_marginal/1.csv"} <= logged, sorted(logged)
 
 
-def test_the_agents_observation_scaling_travels_with_its_checkpoint(tiny_overrides, tmp_path):
+@pytest.mark.parametrize("algo", ["td3", "adinfohrl"])
+def test_evaluate_replays_the_runs_last_evaluation(algo, tiny_overrides, tmp_path):
     """`aac-rl evaluate` on the run's env and seed replays the run's last evaluation: the
     evaluator's env scales the observation as the trainer's did (unscaled, the same weights
-    act differently)."""
+    act differently), and adInfoHRL's gating scores the options with the run's own target
+    networks (with copies of the online ones, it picks other options)."""
     scale = "algo.observation_scale=[2,2,20,5,5,5,5,5,10,0.2,0.2,0.2]"
-    _run(tiny_overrides("algo=td3", scale, "algo.actor_last_layer_init=0", run="scaled"))
+    _run(tiny_overrides(f"algo={algo}", scale, "algo.actor_last_layer_init=0", run="scaled"))
     last = _evals(tmp_path / "scaled")[-1]
     seed = f"seed={0 + EVAL_SEED_OFFSET}"  # the run's seed is 0
     cfg = load_config("evaluate", [f"checkpoint={tmp_path / 'scaled'}", "episodes=2", seed])
