@@ -80,14 +80,13 @@ class EvalResult:
         """Summarise episodes, each a rollout ``[T]`` that ends at its first ``done`` (or
         where the step budget ran out)."""
         returns = torch.tensor([episode["next", "reward"].sum().item() for episode in episodes])
-        finals = [episode[-1]["next"] for episode in episodes]
-        successes = [bool(final["success"].item()) for final in finals]
-        success_lengths = [episode.shape[0] for episode, ok in zip(episodes, successes) if ok]
-        peak_forces = [episode["next", "max_force"].max().item() for episode in episodes]
         outcomes = [episode_outcome(episode) for episode in episodes]
+        success_lengths = [episode.shape[0] for episode, outcome in zip(episodes, outcomes)
+                           if outcome == "success"]
+        peak_forces = [episode["next", "max_force"].max().item() for episode in episodes]
         return cls(
             episodes=len(episodes),
-            success_rate=sum(successes) / len(episodes),
+            success_rate=outcomes.count("success") / len(episodes),
             mean_return=returns.mean().item(),
             std_return=returns.std(unbiased=False).item(),
             mean_steps_to_success=(
