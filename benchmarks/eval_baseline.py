@@ -6,6 +6,7 @@ each seed's run on (:func:`aac_rl.train.baseline.scripted_baseline`); the succes
 and pooled over the seeds is printed.
 
     python benchmarks/eval_baseline.py --experiment search_pegs
+    python benchmarks/eval_baseline.py --experiment study_reduced 'experiment.tasks=[search_single]'
 """
 
 from __future__ import annotations
@@ -23,8 +24,10 @@ from aac_rl.train.config import Experiment, load_config
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--experiment", default="search_pegs", help="a configs/experiment preset")
+    parser.add_argument("overrides", nargs="*",
+                        help="suite overrides, e.g. 'experiment.tasks=[search_single]'")
     args = parser.parse_args()
-    cfg = load_config("suite", [f"experiment={args.experiment}"])
+    cfg = load_config("suite", [f"experiment={args.experiment}", *args.overrides])
     spec = SuiteSpec.from_dict(OmegaConf.to_container(cfg.experiment, resolve=True))
     first_algorithm = next(iter(spec.algorithms))
     for task in spec.tasks:
