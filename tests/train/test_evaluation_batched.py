@@ -23,6 +23,7 @@ from aac_rl.envs import (
 from aac_rl.hrl import AdInfoHRLConfig, make_adinfohrl_agent
 from aac_rl.train.evaluation import (
     OUTCOMES,
+    EpisodeRecord,
     EvalResult,
     episode_outcome,
     episode_seeds,
@@ -126,6 +127,29 @@ def test_an_episode_ends_in_exactly_one_outcome():
     early = _ending()
     early["next", "terminated"][0] = True
     assert episode_outcome(early) == "time_out"
+
+
+def test_an_episode_record_reads_the_rollout_in_the_tasks_units():
+    episode = _ending(success=True, terminated=True, steps=4)
+    episode["action"] = torch.tensor([[1.0, 0.0], [-0.96, 0.5], [0.94, -1.0], [0.0, 0.0]])
+    episode["next", "reward"] = torch.tensor([[-0.01], [-0.01], [-0.01], [0.98]])
+    episode["next", "max_force"] = torch.tensor([[1.0], [7.5], [3.0], [2.0]])
+    scaled = torch.arange(12, dtype=torch.float32) / 10
+    episode["next", "observation"] = scaled.expand(4, 12).clone()
+    episode["option"] = torch.tensor([2, 2, 0, 2])
+    episode["option_logits"] = torch.zeros(4, 3)
+    scale = [2.0] * 12
+    record = EpisodeRecord.from_episode(episode, seed=5, observation_scale=scale,
+                                        action_bound=torch.ones(2))
+    assert (record.outcome, record.steps, record.seed) == ("success", 4, 5)
+    assert record.episode_return == pytest.approx(0.95)
+    assert record.peak_force == 7.5
+    assert record.final_observation["z_mm"] == pytest.approx(0.4)  # 0.2 x the scale 2
+    assert record.action_saturation == 3 / 8  # 1.0, -0.96 and -1.0; not 0.94
+    assert record.option_steps == [1, 0, 3]
+    flat = EpisodeRecord.from_episode(episode.exclude("option", "option_logits"), seed=5,
+                                      observation_scale=(), action_bound=torch.ones(2))
+    assert flat.option_steps is None and flat.final_observation["z_mm"] == pytest.approx(0.2)
 
 
 def test_the_outcome_counts_add_up_to_the_episodes():
