@@ -189,12 +189,17 @@ def test_learns_pendulum_swing_up():
     assert sum(returns) / len(returns) > -400, returns
 
 
-def test_a_transfer_loads_the_networks_and_the_targets_the_gating_acts_through(tiny_agent):
-    source, fresh = tiny_agent(2), tiny_agent(2)
-    with torch.no_grad():  # trained networks: away from their targets and from a fresh agent
-        for param in source.loss.parameters():
+def _trained_networks(agent):
+    """``agent``'s networks once trained: its online parameters moved away from its targets
+    and from a fresh agent's."""
+    with torch.no_grad():
+        for param in agent.loss.parameters():
             param.add_(torch.randn_like(param))
-    networks = source.networks_of(source.state_dict())
+    return agent.networks_of(agent.state_dict())
+
+
+def test_a_transfer_loads_the_networks_and_the_targets_the_gating_acts_through(tiny_agent):
+    networks, fresh = _trained_networks(tiny_agent(2)), tiny_agent(2)
     assert {k.split(".")[0] for k in networks["loss"]} == {
         "actor_network_params", "qvalue_network_params", "option_network",
         "target_actor_network_params", "target_qvalue_network_params"}
@@ -212,11 +217,7 @@ def test_a_transfer_loads_the_networks_and_the_targets_the_gating_acts_through(t
 
 def test_networks_saved_without_the_targets_start_them_as_copies(tiny_agent):
     """Runs saved before the targets were kept: their targets start as copies, as built."""
-    source, fresh = tiny_agent(2), tiny_agent(2)
-    with torch.no_grad():
-        for param in source.loss.parameters():
-            param.add_(torch.randn_like(param))
-    networks = source.networks_of(source.state_dict())
+    networks, fresh = _trained_networks(tiny_agent(2)), tiny_agent(2)
     online = {"loss": {k: v for k, v in networks["loss"].items() if not k.startswith("target_")}}
     fresh.load_networks(online)
     loaded = fresh.state_dict()["loss"]

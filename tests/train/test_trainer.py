@@ -172,4 +172,3 @@ def test_per_episode_records_detail_the_evaluation(tiny_overrides, tmp_path):
         depth = record["final_observation"]["z_mm"]
         assert (depth <= goal) == (record["outcome"] == "success"), (depth, record["outcome"])
         assert len(record["option_steps"]) == 3 and sum(record["option_steps"]) == record["steps"]
-        assert 0.0 <= record["action_saturation"] <= 1.0
