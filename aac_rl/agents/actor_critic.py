@@ -139,6 +139,22 @@ class ActorCriticAgent:
             self.target_updater.step()
         return TensorDict(metrics, batch_size=[self.num_members])
 
+    @torch.no_grad()
+    def critic_estimate(self, transitions: TensorDictBase) -> torch.Tensor:
+        """Q(s, a) of each transition's observation and action by the online critic(s), the
+        mean over TD3's twins as ``train/pred_value`` reports it: ``[N, *]`` for
+        ``transitions`` ``[N, *]`` (with one run, any batch)."""
+        critic = self.loss.qvalue_network if self._critics_stacked else self.loss.value_network
+        params = getattr(self.loss, self._networks[1])
+        if not self._critics_stacked:
+            params = params.unsqueeze(0)
+        inputs = transitions.select(*critic.in_keys)
+        values = []
+        for critic_params in params.unbind(0):
+            with critic_params.to_module(critic):
+                values.append(critic(inputs.copy()).get(critic.out_keys[0]).squeeze(-1))
+        return torch.stack(values).mean(0)
+
     def _per_run_mean(self, value: torch.Tensor) -> torch.Tensor:
         """``[N, B]`` (or, with one run, ``[B]``) per-sample values -> ``[N]`` batch means."""
         return value.reshape(self.num_members, -1).mean(-1)

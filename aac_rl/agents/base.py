@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any, Protocol, runtime_checkable
 
+import torch
 from tensordict import NestedKey, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.envs import Transform
@@ -56,6 +57,11 @@ class Agent(Protocol):
 
         ``update_actor=False`` steps the critic(s) and the targets only, the policy frozen (a
         re-train's critic warm-up, ``transfer_critic_warmup``)."""
+
+    def critic_estimate(self, transitions: TensorDictBase) -> torch.Tensor:
+        """The critic's Q(s, a) of each transition's ``observation`` and ``action`` (the mean
+        over twin critics, as ``train/pred_value`` reports it), batch shape kept: the return
+        the agent expects, to set beside the one it gets (an overestimating critic shows)."""
 
     def state_dict(self) -> dict[str, Any]:
         """Everything needed to resume: networks, optimisers, updaters, counters."""

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import torch
 from tensordict import NestedKey, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.envs import Transform
@@ -43,6 +44,9 @@ class PopulationOfOne:
 
     def update(self, sample: TensorDictBase, *, update_actor: bool = True) -> TensorDictBase:
         return self.agent.update(sample.squeeze(0), update_actor=update_actor).unsqueeze(0)
+
+    def critic_estimate(self, transitions: TensorDictBase) -> torch.Tensor:
+        return self.agent.critic_estimate(transitions.squeeze(0)).unsqueeze(0)
 
     def member_policy(self, member: int) -> TensorDictModuleBase:
         self._check(member)

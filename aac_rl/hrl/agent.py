@@ -214,6 +214,17 @@ class AdInfoHRLAgent:
             self.target_updater.step()
         return metrics
 
+    @torch.no_grad()
+    def critic_estimate(self, transitions: TensorDictBase) -> torch.Tensor:
+        """Q(s, a) of each transition's observation and action, the mean over the twin critics
+        (the online ones, which the option policies are trained against)."""
+        transitions = transitions.to(self.device)
+        keys = self.loss.tensor_keys
+        return self.loss.critic_values(
+            transitions.get(keys.observation), transitions.get(keys.action),
+            self.loss.qvalue_network_params,
+        ).mean(0)
+
     def _split(self, sample: TensorDictBase) -> tuple[TensorDictBase, TensorDictBase]:
         """(critic minibatch, option-policy minibatch) of one replay sample."""
         config = self.config

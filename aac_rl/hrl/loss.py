@@ -276,7 +276,9 @@ class AdInfoHRLLoss(LossModule):
         """:meth:`_option_values` for every stacked critic, one vmapped call: ``[C, O, *batch]``."""
         return torch.vmap(lambda p: self._option_values(observation, actions, p))(params)
 
-    def _critics(self, observation: Tensor, action: Tensor, params: TensorDictBase) -> Tensor:
+    def critic_values(
+        self, observation: Tensor, action: Tensor, params: TensorDictBase
+    ) -> Tensor:
         """Q_c(s, a) for every stacked critic: ``[C, *batch]``."""
         return self._stacked_option_values(observation, action.unsqueeze(0), params).squeeze(1)
 
@@ -304,7 +306,9 @@ class AdInfoHRLLoss(LossModule):
             -self.noise_clip, self.noise_clip
         )
         next_action = (next_action + noise).clamp(self.min_action, self.max_action)
-        next_value = self._critics(next_observation, next_action, target_params).min(0).values
+        next_value = self.critic_values(
+            next_observation, next_action, target_params
+        ).min(0).values
         return self.value_estimator.value_estimate(
             tensordict, next_value=next_value.unsqueeze(-1)
         ).squeeze(-1)
@@ -313,7 +317,7 @@ class AdInfoHRLLoss(LossModule):
     def value_loss(self, tensordict: TensorDictBase) -> tuple[Tensor, dict[str, Tensor]]:
         """Sum over the twin critics of the mean squared TD error (the official code's MSE)."""
         target = self.target_value(tensordict)
-        current = self._critics(
+        current = self.critic_values(
             tensordict.get(self.tensor_keys.observation),
             tensordict.get(self.tensor_keys.action),
             self.qvalue_network_params,

@@ -7,9 +7,9 @@ training), and its deterministic policy evaluated with the same protocol as duri
 The observation is the same 12-D state whatever the number of pegs, so a single-peg policy can
 be tested on the dual or triple task. ``per_episode=true`` adds each episode's
 :class:`~aac_rl.train.evaluation.EpisodeRecord` (outcome, end pose, action saturation, option
-use): with ``seed`` set to the run's seed + ``EVAL_SEED_OFFSET`` and ``episodes`` to its
-``eval_episodes``, these are the episodes of the run's own evaluations, so a collapse in its
-curve can be looked at episode by episode.
+use, the critic's estimate beside the discounted return): with ``seed`` set to the run's
+seed + ``EVAL_SEED_OFFSET`` and ``episodes`` to its ``eval_episodes``, these are the episodes
+of the run's own evaluations, so a collapse in its curve can be looked at episode by episode.
 """
 
 from __future__ import annotations
@@ -67,12 +67,16 @@ def evaluate_checkpoint(cfg: DictConfig, *, use_run_env: bool) -> dict:
         **result.as_metrics(),
     }
     if cfg.per_episode:
+        first_steps = torch.stack([rollout[0] for rollout in rollouts]).unsqueeze(0)  # [1, E]
+        estimates = agent.critic_estimate(first_steps)[0].tolist()
         metrics["episodes"] = [
             asdict(EpisodeRecord.from_episode(
                 rollout, seed=int(seed), observation_scale=trained.algo.observation_scale,
-                action_bound=action_bound,
+                action_bound=action_bound, gamma=trained.algo.gamma, critic_estimate=estimate,
             ))
-            for rollout, seed in zip(rollouts, episode_seeds(cfg.seed, cfg.episodes))
+            for rollout, seed, estimate in zip(
+                rollouts, episode_seeds(cfg.seed, cfg.episodes), estimates
+            )
         ]
     output = Path(cfg.output) if cfg.output else run_dir / f"evaluate_{setting}.json"
     output.write_text(json.dumps(metrics, indent=2))

@@ -104,7 +104,9 @@ class EpisodeRecord:
     """One evaluation episode in detail: *how* a policy fails, which a success rate hides.
 
     A policy at 0% may jam the pegs in the hole's mouth or lift them out of reach; both end
-    as a time-out, and only the end pose tells them apart.
+    as a time-out, and only the end pose tells them apart. Its critic may also believe in a
+    return it never gets: ``critic_estimate`` beside ``discounted_return`` shows an
+    overestimating critic, the failure AAC's averaged target is meant to damp.
     """
 
     seed: int
@@ -112,6 +114,13 @@ class EpisodeRecord:
     """One of :data:`OUTCOMES`."""
     steps: int
     episode_return: float
+    discounted_return: float
+    """Σ_t γ^t r_t from the first step, with the agent's discount γ."""
+    critic_estimate: float
+    """The agent's critic's Q(s₀, a₀) of the first observation and action (the mean over
+    twin critics): what it expects ``discounted_return`` to be. For a time-out the critic
+    also counts the rewards after the step budget (it bootstraps through a truncation), so
+    a small excess over the realised return is no overestimation."""
     peak_force: float
     """Largest contact force (N) of the episode."""
     final_observation: dict[str, float]
@@ -131,17 +140,23 @@ class EpisodeRecord:
         seed: int,
         observation_scale: Sequence[float],
         action_bound: torch.Tensor,
+        gamma: float,
+        critic_estimate: float,
     ) -> EpisodeRecord:
         """Args:
             episode: a rollout ``[T]`` of the agent's env, ending at its first ``done``.
             seed: the episode's seed.
             observation_scale: the agent's observation divisors (empty: none).
             action_bound: the action spec's upper bound (a symmetric box).
+            gamma: the agent's discount.
+            critic_estimate: the agent's ``critic_estimate`` of the episode's first step.
         """
         final = episode[-1]["next", "observation"]
         if observation_scale:
             final = final * torch.as_tensor(observation_scale, dtype=final.dtype)
         actions = episode["action"]
+        rewards = episode["next", "reward"].reshape(-1)
+        discounts = gamma ** torch.arange(rewards.numel(), dtype=rewards.dtype)
         option_steps = None
         if OPTION_KEY in episode.keys():
             options = episode[OPTION_KEY].reshape(-1)
@@ -151,7 +166,9 @@ class EpisodeRecord:
             seed=seed,
             outcome=episode_outcome(episode),
             steps=episode.shape[0],
-            episode_return=episode["next", "reward"].sum().item(),
+            episode_return=rewards.sum().item(),
+            discounted_return=(discounts * rewards).sum().item(),
+            critic_estimate=critic_estimate,
             peak_force=episode["next", "max_force"].max().item(),
             final_observation=dict(zip(OBSERVATION_NAMES, final.tolist())),
             action_saturation=(actions.abs() >= SATURATION * action_bound).float().mean().item(),

@@ -167,6 +167,21 @@ def test_a_critic_warmup_update_moves_the_critics_and_targets_not_the_actor(env,
     assert moved == {critic, follows + critic}
 
 
+@pytest.mark.parametrize("algo", ALGOS)
+def test_the_critic_estimate_is_what_the_critic_loss_predicts(env, algo):
+    """``critic_estimate`` evaluates the online critics (not the targets: one update moved
+    them apart) as the critic loss does, averaged over TD3's twins."""
+    agent = make_actor_critic_agent(tiny_config(algo, policy_delay=1), env)
+    sample = replay_sample(env, agent)
+    agent.update(sample)
+    critic_loss = agent.loss.loss_value if algo == "ddpg" else agent.loss.value_loss
+    predicted = critic_loss(sample)[1]["pred_value"]
+    expected = predicted if algo == "ddpg" else predicted.mean(0)
+    estimate = agent.critic_estimate(sample)
+    assert estimate.shape == sample.shape
+    torch.testing.assert_close(estimate, expected.detach())
+
+
 @pytest.mark.parametrize(
     "config",
     [

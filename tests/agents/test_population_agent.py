@@ -145,6 +145,17 @@ def test_a_population_sums_its_runs_losses(env, algo):
 
 
 @pytest.mark.parametrize("algo", ALGOS)
+def test_each_runs_critic_estimate_is_its_own_critics(env, algo):
+    pair = make_actor_critic_agent(tiny_config(algo), env, seeds=[4, 5])
+    sample = population_sample(2)
+    estimate = pair.critic_estimate(sample)
+    assert estimate.shape == (2, BATCH)
+    for member, seed in enumerate((4, 5)):
+        alone = make_actor_critic_agent(tiny_config(algo), env, seeds=[seed])
+        torch.testing.assert_close(estimate[member], alone.critic_estimate(sample[member]))
+
+
+@pytest.mark.parametrize("algo", ALGOS)
 def test_a_member_exports_and_reloads_as_a_population_of_one(env, algo):
     config = tiny_config(algo, num_snapshots=2)
     pair = make_actor_critic_agent(config, env, seeds=[0, 1])

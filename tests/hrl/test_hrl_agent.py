@@ -225,3 +225,20 @@ def test_networks_saved_without_the_targets_start_them_as_copies(tiny_agent):
         torch.testing.assert_close(loaded[key], value, rtol=0, atol=0)
         if f"target_{key}" in loaded:
             torch.testing.assert_close(loaded[f"target_{key}"], value, rtol=0, atol=0)
+
+
+def test_the_critic_estimate_is_the_online_twin_critics_mean(tiny_agent):
+    agent = tiny_agent(2)
+    _trained_networks(agent)  # online critics moved away from their targets
+    generator = torch.Generator().manual_seed(0)
+    observation = torch.randn(5, 3, generator=generator)
+    action = torch.rand(5, 1, generator=generator) * 4 - 2
+    transitions = TensorDict(observation=observation, action=action, batch_size=[5])
+    estimate = agent.critic_estimate(transitions)
+    critic, twins = agent.loss.qvalue_network, agent.loss.qvalue_network_params.unbind(0)
+    assert len(twins) == 2
+    values = []
+    for params in twins:
+        with params.to_module(critic):
+            values.append(critic(transitions.copy())[critic.out_keys[0]].squeeze(-1))
+    torch.testing.assert_close(estimate, torch.stack(values).mean(0))

@@ -90,7 +90,7 @@ def test_critic_target_draws_the_next_option_from_the_gating_softmax(loss):
         )
         critics = loss.target_qvalue_network_params
         next_values = [
-            loss._critics(next_observation, actions[o], critics).min(0).values
+            loss.critic_values(next_observation, actions[o], critics).min(0).values
             for o in range(NUM_OPTIONS)
         ]
         candidates = (reward + 0.99 * torch.stack(next_values)).squeeze(-1)

@@ -140,15 +140,19 @@ def test_an_episode_record_reads_the_rollout_in_the_tasks_units():
     episode["option_logits"] = torch.zeros(4, 3)
     scale = [2.0] * 12
     record = EpisodeRecord.from_episode(episode, seed=5, observation_scale=scale,
-                                        action_bound=torch.ones(2))
+                                        action_bound=torch.ones(2), gamma=0.5,
+                                        critic_estimate=0.25)
     assert (record.outcome, record.steps, record.seed) == ("success", 4, 5)
     assert record.episode_return == pytest.approx(0.95)
+    assert record.discounted_return == pytest.approx(-0.01 - 0.005 - 0.0025 + 0.98 / 8)
+    assert record.critic_estimate == 0.25
     assert record.peak_force == 7.5
     assert record.final_observation["z_mm"] == pytest.approx(0.4)  # 0.2 x the scale 2
     assert record.action_saturation == 3 / 8  # 1.0, -0.96 and -1.0; not 0.94
     assert record.option_steps == [1, 0, 3]
     flat = EpisodeRecord.from_episode(episode.exclude("option", "option_logits"), seed=5,
-                                      observation_scale=(), action_bound=torch.ones(2))
+                                      observation_scale=(), action_bound=torch.ones(2),
+                                      gamma=0.5, critic_estimate=0.25)
     assert flat.option_steps is None and flat.final_observation["z_mm"] == pytest.approx(0.2)
 
 

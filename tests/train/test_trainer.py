@@ -1,6 +1,7 @@
 """The training loop at a tiny scale: it runs, evaluates, checkpoints, resumes exactly."""
 
 import json
+import math
 
 import pytest
 
@@ -172,3 +173,6 @@ def test_per_episode_records_detail_the_evaluation(tiny_overrides, tmp_path):
         depth = record["final_observation"]["z_mm"]
         assert (depth <= goal) == (record["outcome"] == "success"), (depth, record["outcome"])
         assert len(record["option_steps"]) == 3 and sum(record["option_steps"]) == record["steps"]
+    # The critic's estimate of each episode's own first step (the start offsets differ).
+    estimates = [record["critic_estimate"] for record in records]
+    assert all(math.isfinite(value) for value in estimates) and len(set(estimates)) == 3
