@@ -118,9 +118,10 @@ class EpisodeRecord:
     """Σ_t γ^t r_t from the first step, with the agent's discount γ."""
     critic_estimate: float
     """The agent's critic's Q(s₀, a₀) of the first observation and action (the mean over
-    twin critics): what it expects ``discounted_return`` to be. For a time-out the critic
-    also counts the rewards after the step budget (it bootstraps through a truncation), so
-    a small excess over the realised return is no overestimation."""
+    twin critics): what it expects ``discounted_return`` to be. For a time-out the two
+    differ even for an exact critic, which bootstraps through the truncation and so counts
+    what would follow the step budget: by γ^T |V(s_T)| at most (0.13 |V| at T = 200, γ =
+    0.99)."""
     peak_force: float
     """Largest contact force (N) of the episode."""
     final_observation: dict[str, float]
