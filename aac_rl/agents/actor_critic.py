@@ -143,12 +143,13 @@ class ActorCriticAgent:
     def critic_estimate(self, transitions: TensorDictBase) -> torch.Tensor:
         """Q(s, a) of each transition's observation and action by the online critic(s), the
         mean over TD3's twins as ``train/pred_value`` reports it: ``[N, *]`` for
-        ``transitions`` ``[N, *]`` (with one run, any batch)."""
+        ``transitions`` ``[N, *]`` (with one run, any batch), on the critics' device."""
         critic = self.loss.qvalue_network if self._critics_stacked else self.loss.value_network
         params = getattr(self.loss, self._networks[1])
         if not self._critics_stacked:
             params = params.unsqueeze(0)
-        inputs = transitions.select(*critic.in_keys)
+        device = next(self.loss.parameters()).device
+        inputs = transitions.select(*critic.in_keys).to(device)
         values = []
         for critic_params in params.unbind(0):
             with critic_params.to_module(critic):
