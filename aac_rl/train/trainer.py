@@ -64,6 +64,7 @@ from aac_rl.train.checkpoint import (
 )
 from aac_rl.train.config import Experiment
 from aac_rl.train.evaluation import evaluate_batched
+from aac_rl.train.machine import machine_info
 from aac_rl.train.memory import check_population_fits
 from aac_rl.train.replay import make_population_replay_buffer
 
@@ -248,11 +249,12 @@ def train_population(
             _save(agent, progress, loggers, replay_buffer if run.save_replay_buffer else None,
                   population_dir, checkpoint_name, member_dirs)
     bar.close()
-    summaries = []
+    summaries, machine = [], machine_info(run.device)
     for member, (run_dir, source, last_eval) in enumerate(zip(member_dirs, sources, last_evals)):
         save_networks(run_dir, agent.networks_of(agent.member_state_dict(member)), progress.frames)
         summary = {"frames": progress.frames, "updates": progress.updates, **source, **last_eval}
         summary.update(timers.as_metrics())
+        summary["machine"] = machine
         (run_dir / SUMMARY_NAME).write_text(json.dumps(summary, indent=2))
         summaries.append(summary)
     if eval_env is not None:

@@ -4,6 +4,7 @@ import json
 import math
 
 import pytest
+import torch
 
 from aac_rl.train.config import Experiment, load_config
 from aac_rl.train.evaluate_checkpoint import evaluate_checkpoint
@@ -27,6 +28,9 @@ def test_every_algorithm_trains_and_evaluates(algo, tiny_overrides, tmp_path):
     summary = _run(tiny_overrides(f"algo={algo}", run=algo))
     assert summary["frames"] == 200
     assert summary["updates"] == 200 - 50  # one per frame after the random frames
+    machine = summary["machine"]  # which machine trained it: curves differ between machines
+    assert machine["torch"] == torch.__version__ and machine["device"] == "cpu"
+    assert machine["cpu_capability"] == torch.backends.cpu.get_cpu_capability()
     evals = _evals(tmp_path / algo)
     assert [e["frames"] for e in evals] == [100, 200]
     assert 0.0 <= evals[-1]["eval/success_rate"] <= 1.0
