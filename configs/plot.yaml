@@ -20,3 +20,6 @@ final_window: 5            # a seed's final score = mean of its last this-many e
 bootstrap_resamples: 2000  # percentile bootstrap of the interquartile mean, over seeds
 confidence: 0.95
 seed: 0                    # bootstrap seed: the table is reproducible
+bootstrap_unit: run        # what a resample draws: run (rliable's stratified bootstrap: each run of each
+                           # setting on its own) or seed (a seed's runs in all pooled settings together,
+                           # for settings run with the same seeds whose outcomes follow the seed)

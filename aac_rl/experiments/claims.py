@@ -6,8 +6,10 @@ same algorithms re-trained against from scratch) -- and a per-seed score. It is 
 *stratum* -- a task of the learning curves, its settings pooled, or a transfer's target -- by
 the probability of improvement P(A > B): the chance that a run of A scores higher than a run
 of B of the same setting (ties count half; rliable's Mann-Whitney estimate), with the runs of all
-algorithms of a group pooled, and its percentile confidence interval from rliable's
-stratified independent bootstrap (:func:`~aac_rl.experiments.stats.improvement_estimate`):
+algorithms of a group pooled, and its percentile confidence interval from a bootstrap of the
+two groups' runs, each resampled on its own (:func:`~aac_rl.experiments.stats.improvement_estimate`;
+``TableOptions.bootstrap_unit``: per run of each setting, rliable's stratified bootstrap, or
+per seed, a seed's runs in all the pooled settings together):
 
 - **confirmed**: the interval lies above 1/2;
 - **contradicted**: it lies below 1/2;
@@ -40,7 +42,13 @@ import numpy as np
 from aac_rl.experiments.results import Curves
 from aac_rl.experiments.spec import ClaimSpec, SuiteSpec
 from aac_rl.experiments.stats import Estimate, improvement_change_estimate, improvement_estimate
-from aac_rl.experiments.tables import SUCCESS, TableOptions, format_estimate, markdown_table
+from aac_rl.experiments.tables import (
+    SUCCESS,
+    TableOptions,
+    format_estimate,
+    markdown_table,
+    seed_matrix,
+)
 
 CONFIRMED, CONTRADICTED, UNDECIDED = "confirmed", "contradicted", "undecided"
 
@@ -120,8 +128,7 @@ def judge(claim: ClaimSpec, suite: SuiteSpec, load: Load, options: TableOptions
     if missing:
         return ClaimResult(claim, (), (), None, "not judged", tuple(missing))
     strata = claim.strata(suite)
-    boot = dict(resamples=options.bootstrap_resamples, confidence=options.confidence,
-                seed=options.seed)
+    boot = options.bootstrap
     results, not_run, matrices = [], [], {}
     better_mode, than_mode = claim.modes
     for stratum in strata:
@@ -161,9 +168,9 @@ def _group_scores(claim: ClaimSpec, names: Sequence[str], mode: str, stratum: st
         per_setting = load(name, stratum, mode)
         if per_setting is None:
             return None
-        scores = [seed_scores(c, claim.score, options.final_window) for c in per_setting]
-        seeds = min(len(s) for s in scores)
-        blocks.append(np.stack([s[:seeds] for s in scores], axis=1))
+        blocks.append(seed_matrix(
+            [seed_scores(c, claim.score, options.final_window) for c in per_setting],
+            [c.seeds for c in per_setting]))
         frames.append(min(float(c.frames[-1]) for c in per_setting))
     return np.concatenate(blocks, axis=0), min(frames)
 
@@ -177,7 +184,8 @@ def _frames(frames: tuple[float, float]) -> str:
 def claims_section(results: Sequence[ClaimResult], options: TableOptions) -> list[str]:
     """The markdown of the report's "Claims" section."""
     level = f"{100 * options.confidence:g}%"
-    lines = ["## Claims\n", _CLAIMS_LEGEND.format(level=level, window=options.final_window)]
+    lines = ["## Claims\n", _CLAIMS_LEGEND.format(level=level, window=options.final_window,
+                                                  unit=options.bootstrap_text)]
     for result in results:
         claim = result.claim
         lines.append(f"### {claim.name}: **{result.verdict}**\n")
@@ -217,7 +225,7 @@ _CLAIMS_LEGEND = (
     "Each claim is judged per task (its settings pooled) or per transfer target by "
     "P(better > than): the probability that a run of the *better* group (its algorithms' "
     "runs pooled) scores higher than one of the *than* group on the same setting, with its "
-    "{level} stratified-bootstrap CI (rliable). **confirmed**: CI above 0.5; "
+    "{level} bootstrap CI (resamples of {unit}). **confirmed**: CI above 0.5; "
     "**contradicted**: below 0.5; **undecided**: contains 0.5. Scores per seed: `auc` = mean "
     "success rate over all evaluations (sample efficiency), `final` = over the last {window}, "
     "`retention` = final minus the best {window}-evaluation window (stability; 0 = kept its "

@@ -5,11 +5,21 @@ Precipice" (NeurIPS 2021), computed by its library, `rliable
 <https://github.com/google-research/rliable>`_: interquartile mean (IQM; with a handful of
 seeds less noisy than the median and less outlier-driven than the mean), optimality gap,
 probability of improvement, performance profiles, each with a percentile confidence interval
-from rliable's *stratified* bootstrap, which resamples runs (seeds, the independent units) with
-replacement within each task. Scores are arranged as rliable expects: ``(runs, tasks)``, one
-score per run and task (here a seed's mean over its last evaluations); a 1-D array is one
-task. Standard deviations elsewhere are population ones (``ddof=0``), the same as the ±std
-bands of the curves.
+from rliable's *stratified* bootstrap, which resamples runs with replacement within each task.
+Scores are arranged as rliable expects: ``(runs, tasks)``, one score per run and task (here a
+seed's mean over its last evaluations); a 1-D array is one task. Standard deviations
+elsewhere are population ones (``ddof=0``), the same as the ±std bands of the curves.
+
+What a resample draws is the *bootstrap unit* (``unit``):
+
+- ``"run"`` (rliable's default): every ``(run, task)`` cell on its own, independently from
+  task to task;
+- ``"seed"``: whole rows -- row ``k`` is one seed's scores on every task -- with arch's
+  ``IIDBootstrap`` / ``IndependentSamplesBootstrap`` (the classes rliable's bootstraps
+  extend). Where the tasks pooled are settings run with the same seeds, and a seed's outcome
+  carries over from one setting to the next (a seed that fails in one fails in the others),
+  the per-cell draw counts each setting's copy of that seed as fresh evidence and its
+  interval is too narrow; the per-seed draw is not.
 """
 
 from __future__ import annotations
@@ -19,10 +29,13 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import NamedTuple
 
 import numpy as np
+from arch.bootstrap import IIDBootstrap, IndependentSamplesBootstrap
 from rliable import library as rly
 from rliable import metrics as rly_metrics
 
 Statistic = Callable[[np.ndarray], float]
+
+BOOTSTRAP_UNITS = ("run", "seed")
 
 
 class Estimate(NamedTuple):
@@ -69,16 +82,25 @@ def interval_estimate(
     resamples: int = 2000,
     confidence: float = 0.95,
     seed: int = 0,
+    unit: str = "run",
 ) -> Estimate:
-    """``statistic`` of ``scores`` ``(runs, tasks)`` with its percentile stratified-bootstrap
-    confidence interval (rliable's ``get_interval_estimates``): each resample draws as many
-    runs as there are, with replacement, within each task."""
+    """``statistic`` of ``scores`` ``(runs, tasks)`` with its percentile bootstrap confidence
+    interval: each resample draws as many runs as there are, with replacement, within each
+    task (``unit="run"``, rliable's ``get_interval_estimates``) or as many whole rows
+    (``unit="seed"``)."""
     scores = _runs_by_tasks(scores, "scores")
-    _check_bootstrap(resamples, confidence)
+    _check_bootstrap(resamples, confidence, unit)
+
+    def func(s):
+        return np.array([statistic(s)])
+
+    if unit == "seed":
+        bootstrap = IIDBootstrap(scores, seed=seed)
+        return _percentile(func(scores), bootstrap, func, resamples, confidence)
     with _seeded_numpy(seed):
         points, intervals = rly.get_interval_estimates(
-            {"scores": scores}, lambda s: np.array([statistic(s)]), reps=resamples,
-            confidence_interval_size=confidence, method="percentile")
+            {"scores": scores}, func, reps=resamples, confidence_interval_size=confidence,
+            method="percentile")
     low, high = intervals["scores"].ravel()
     return Estimate(float(points["scores"][0]), float(low), float(high))
 
@@ -90,16 +112,25 @@ def improvement_estimate(
     resamples: int = 2000,
     confidence: float = 0.95,
     seed: int = 0,
+    unit: str = "run",
 ) -> Estimate:
     """:func:`probability_of_improvement` of X over Y with its confidence interval, X's and
-    Y's runs resampled independently (rliable's ``StratifiedIndependentBootstrap``)."""
+    Y's runs resampled independently of each other, per cell (``unit="run"``, rliable's
+    ``StratifiedIndependentBootstrap``) or per row (``unit="seed"``)."""
     x, y = _runs_by_tasks(scores_x, "scores_x"), _runs_by_tasks(scores_y, "scores_y")
     probability_of_improvement(x, y)  # checks the tasks match
-    _check_bootstrap(resamples, confidence)
+    _check_bootstrap(resamples, confidence, unit)
+
+    def func(a, b):
+        return np.array([rly_metrics.probability_of_improvement(a, b)])
+
+    if unit == "seed":
+        bootstrap = IndependentSamplesBootstrap(x, y, seed=seed)
+        return _percentile(func(x, y), bootstrap, func, resamples, confidence)
     with _seeded_numpy(seed):
         points, intervals = rly.get_interval_estimates(
-            {"pair": [x, y]}, lambda a, b: np.array([rly_metrics.probability_of_improvement(a, b)]),
-            reps=resamples, confidence_interval_size=confidence, method="percentile")
+            {"pair": [x, y]}, func, reps=resamples, confidence_interval_size=confidence,
+            method="percentile")
     low, high = intervals["pair"].ravel()
     return Estimate(float(points["pair"][0]), float(low), float(high))
 
@@ -111,20 +142,37 @@ def improvement_change_estimate(
     resamples: int = 2000,
     confidence: float = 0.95,
     seed: int = 0,
+    unit: str = "run",
 ) -> Estimate:
     """How much P(X > Y) grows from one set of tasks to another: P on ``last`` minus P on
     ``first`` (each an ``(X, Y)`` pair of ``(runs, tasks)`` scores), with its confidence
-    interval, all four resampled independently within their tasks."""
+    interval, all four resampled independently within their tasks (``unit="run"``); with
+    ``unit="seed"`` X's rows are drawn once for both sets of tasks, Y's likewise (row ``k``
+    is the same seed in ``first`` and ``last``, so both need as many rows)."""
     pairs = [tuple(_runs_by_tasks(s, name) for s, name in zip(pair, ("X", "Y"), strict=True))
              for pair in (first, last)]
     for x, y in pairs:
         probability_of_improvement(x, y)  # checks the tasks match
-    _check_bootstrap(resamples, confidence)
+    _check_bootstrap(resamples, confidence, unit)
 
     def change(x0, y0, x1, y1):
         return np.array([rly_metrics.probability_of_improvement(x1, y1)
                          - rly_metrics.probability_of_improvement(x0, y0)])
 
+    if unit == "seed":
+        (x0, y0), (x1, y1) = pairs
+        for name, a, b in (("X", x0, x1), ("Y", y0, y1)):
+            if a.shape[0] != b.shape[0]:
+                raise ValueError(f"{name} has {a.shape[0]} runs in first and {b.shape[0]} in "
+                                 "last; allowed with unit='seed': the same seeds in both")
+        split0, split1 = x0.shape[1], y0.shape[1]
+
+        def joined_change(x, y):
+            return change(x[:, :split0], y[:, :split1], x[:, split0:], y[:, split1:])
+
+        x, y = np.hstack([x0, x1]), np.hstack([y0, y1])
+        bootstrap = IndependentSamplesBootstrap(x, y, seed=seed)
+        return _percentile(joined_change(x, y), bootstrap, joined_change, resamples, confidence)
     with _seeded_numpy(seed):
         points, intervals = rly.get_interval_estimates(
             {"change": [*pairs[0], *pairs[1]]}, change, reps=resamples,
@@ -165,11 +213,23 @@ def _runs_by_tasks(scores: np.ndarray, name: str) -> np.ndarray:
     return scores
 
 
-def _check_bootstrap(resamples: int, confidence: float) -> None:
+def _check_bootstrap(resamples: int, confidence: float, unit: str = "run") -> None:
     if isinstance(resamples, bool) or not isinstance(resamples, int) or resamples < 1:
         raise ValueError(f"resamples={resamples!r} is invalid; allowed: an int >= 1")
     if not 0.0 < confidence < 1.0:
         raise ValueError(f"confidence={confidence} is invalid; allowed: (0, 1)")
+    if unit not in BOOTSTRAP_UNITS:
+        raise ValueError(f"unit={unit!r} is invalid; allowed: {', '.join(BOOTSTRAP_UNITS)}")
+
+
+def _percentile(point: np.ndarray, bootstrap: IIDBootstrap, func: Callable[..., np.ndarray],
+                resamples: int, confidence: float) -> Estimate:
+    """``point`` with the percentile interval of ``func`` over ``bootstrap``'s resamples --
+    what rliable asks of the same arch classes, drawn here from the bootstrap's own seeded
+    generator."""
+    low, high = bootstrap.conf_int(func, reps=resamples, size=confidence,
+                                   method="percentile").ravel()
+    return Estimate(float(point[0]), float(low), float(high))
 
 
 @contextlib.contextmanager

@@ -13,8 +13,9 @@ Columns, over the seeds of a row:
 - drops (stability): evaluations below the success threshold after a seed first reached it,
   summed over seeds, and how many seeds had any — a policy that learnt the task and lost it;
 - interquartile mean over seeds of the final return and success rate, each with its
-  percentile stratified-bootstrap confidence interval over seeds (rliable,
-  :func:`~aac_rl.experiments.stats.interval_estimate`).
+  percentile bootstrap confidence interval over seeds (rliable,
+  :func:`~aac_rl.experiments.stats.interval_estimate`; ``bootstrap_unit`` says what a resample
+  draws).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import numpy as np
 
 from aac_rl.experiments.results import Curves
 from aac_rl.experiments.stats import (
+    BOOTSTRAP_UNITS,
     Estimate,
     drops_after_threshold,
     frames_to_settle,
@@ -50,6 +52,11 @@ class TableOptions:
     confidence: float = 0.95
     seed: int = 0
     """Seed of the bootstrap, so the table is reproducible."""
+    bootstrap_unit: str = "run"
+    """What a bootstrap resample draws (:mod:`aac_rl.experiments.stats`): ``"run"``, each
+    run of each setting on its own (rliable's stratified bootstrap), or ``"seed"``, a seed's
+    runs in all the settings pooled together -- the interval to trust where outcomes follow
+    the seed across settings."""
 
     def __post_init__(self) -> None:
         if not 0.0 < self.success_threshold <= 1.0:
@@ -61,6 +68,22 @@ class TableOptions:
                 raise ValueError(f"{name}={value!r} is invalid; allowed: an int >= 1")
         if not 0.0 < self.confidence < 1.0:
             raise ValueError(f"confidence={self.confidence!r} is invalid; allowed: (0, 1)")
+        if self.bootstrap_unit not in BOOTSTRAP_UNITS:
+            raise ValueError(f"bootstrap_unit={self.bootstrap_unit!r} is invalid; allowed: "
+                             f"{', '.join(BOOTSTRAP_UNITS)}")
+
+    @property
+    def bootstrap_text(self) -> str:
+        """What the intervals resample, for the reports' legends."""
+        return ("seeds, each with its runs in every setting pooled (arch)"
+                if self.bootstrap_unit == "seed" else "runs within each setting (rliable's "
+                "stratified bootstrap)")
+
+    @property
+    def bootstrap(self) -> dict:
+        """The keyword arguments of the :mod:`~aac_rl.experiments.stats` intervals."""
+        return dict(resamples=self.bootstrap_resamples, confidence=self.confidence,
+                    seed=self.seed, unit=self.bootstrap_unit)
 
 
 def columns(options: TableOptions) -> list[str]:
@@ -121,17 +144,15 @@ def aggregate_rows(curves: Mapping[str, Sequence[Curves]], options: TableOptions
                    ) -> list[list[str]]:
     """One row per algorithm over several settings (its ``Curves``, one per setting, in the
     same order for every algorithm): the final success rates as a (seeds, settings) score
-    matrix, summarised by rliable with stratified-bootstrap intervals. An algorithm with more
-    seeds in one setting than another uses its first ``min`` seeds of each."""
+    matrix on the seeds all its settings have, summarised by rliable with bootstrap
+    intervals."""
     matrices = {name: success_matrix(per_setting, options) for name, per_setting in curves.items()}
     rows = []
     for name, scores in matrices.items():
         frames = min(c.frames[-1] for c in curves[name])
-        gap = interval_estimate(scores, optimality_gap, resamples=options.bootstrap_resamples,
-                                confidence=options.confidence, seed=options.seed)
-        improvement = "(baseline)" if name == baseline else format_estimate(improvement_estimate(
-            scores, matrices[baseline], resamples=options.bootstrap_resamples,
-            confidence=options.confidence, seed=options.seed))
+        gap = interval_estimate(scores, optimality_gap, **options.bootstrap)
+        improvement = "(baseline)" if name == baseline else format_estimate(
+            improvement_estimate(scores, matrices[baseline], **options.bootstrap))
         rows.append([name, f"{scores.shape[0]} x {scores.shape[1]}", f"{frames:.0f}",
                      _iqm(scores, options), format_estimate(gap), improvement])
     return rows
@@ -139,9 +160,19 @@ def aggregate_rows(curves: Mapping[str, Sequence[Curves]], options: TableOptions
 
 def success_matrix(per_setting: Sequence[Curves], options: TableOptions) -> np.ndarray:
     """The (seeds, settings) matrix of final success rates, rliable's (runs, tasks) layout."""
-    finals = [final_scores(c, SUCCESS, options) for c in per_setting]
-    seeds = min(len(f) for f in finals)
-    return np.stack([f[:seeds] for f in finals], axis=1)
+    return seed_matrix([final_scores(c, SUCCESS, options) for c in per_setting],
+                       [c.seeds for c in per_setting])
+
+
+def seed_matrix(scores: Sequence[np.ndarray], seeds: Sequence[Sequence[int]]) -> np.ndarray:
+    """Per-seed scores of several settings (``scores[i][j]``: seed ``seeds[i][j]`` in setting
+    ``i``) as a ``(seeds, settings)`` matrix on the seeds every setting has, in seed order:
+    row ``k`` is one seed in every column, the row that ``bootstrap_unit="seed"`` draws."""
+    common = sorted(set.intersection(*(set(s) for s in seeds)))
+    if not common:
+        raise ValueError(f"the settings share no seed (seeds: {[list(s) for s in seeds]})")
+    return np.stack([np.asarray(column)[[list(ids).index(seed) for seed in common]]
+                     for column, ids in zip(scores, seeds, strict=True)], axis=1)
 
 
 def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
@@ -164,9 +195,7 @@ def _mean_std(values: np.ndarray, fmt: str) -> str:
 
 def _iqm(scores: np.ndarray, options: TableOptions) -> str:
     """IQM of final scores, one per seed (and setting), with its bootstrap CI."""
-    return format_estimate(interval_estimate(
-        scores, resamples=options.bootstrap_resamples, confidence=options.confidence,
-        seed=options.seed))
+    return format_estimate(interval_estimate(scores, **options.bootstrap))
 
 
 def format_estimate(estimate: Estimate) -> str:

@@ -97,6 +97,23 @@ def test_judge_pools_a_group_and_reports_each_pair():
     assert stratum.pairs[("c", "b")].point == pytest.approx(0.5)
 
 
+def test_judge_with_the_seed_bootstrap_counts_a_repeated_setting_once():
+    """Pooled settings run with the same seeds: where every seed repeats its score in the
+    second setting, ``bootstrap_unit="seed"`` judges the pool exactly as the first setting
+    alone, while the per-run draw counts the repeat as evidence and narrows the interval."""
+    rng = np.random.default_rng(1)
+    a, b = rng.uniform(0.3, 1.0, (5, 4)), rng.uniform(0.0, 0.7, (5, 4))
+    by_seed = dataclasses.replace(OPTIONS, bootstrap_unit="seed")
+    pooled = {("a", "one"): [a, a], ("b", "one"): [b, b]}
+    alone = {("a", "one"): [a], ("b", "one"): [b]}
+    judged = judge(claim(tasks=["one"]), SUITE, _loader(pooled), by_seed).strata[0].improvement
+    assert judged == pytest.approx(
+        judge(claim(tasks=["one"]), SUITE, _loader(alone), by_seed).strata[0].improvement)
+    per_run = judge(claim(tasks=["one"]), SUITE, _loader(pooled), OPTIONS).strata[0].improvement
+    assert per_run.point == pytest.approx(judged.point)
+    assert per_run.high - per_run.low < judged.high - judged.low
+
+
 def test_judge_lists_strata_not_run():
     table = {("a", "one"): [HIGH, HIGH], ("b", "one"): [LOW, LOW], ("a", "two"): [HIGH, HIGH]}
     result = judge(claim(), SUITE, _loader(table), OPTIONS)

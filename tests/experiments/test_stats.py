@@ -6,6 +6,7 @@ import pytest
 from aac_rl.experiments.stats import (
     frames_to_settle,
     frames_to_threshold,
+    improvement_change_estimate,
     improvement_estimate,
     interquartile_mean,
     interval_estimate,
@@ -87,6 +88,47 @@ def test_improvement_estimate_brackets_its_point():
     assert estimate.low > 0.5  # X better than Y, beyond the noise at 5 seeds
     dominated = improvement_estimate(worse - 10, better, resamples=200)
     assert dominated == pytest.approx((0.0, 0.0, 0.0))
+
+
+def test_seed_bootstrap_draws_a_seeds_runs_in_every_setting_together():
+    """Row k is one seed in every setting. A second setting that repeats the first (the
+    extreme of a seed effect: every seed scores there what it scored in the first) adds no
+    evidence: drawn per seed, P(X > Y) has exactly the one-setting interval; drawn per run, the
+    copy counts as independent and the interval shrinks."""
+    rng = np.random.default_rng(3)
+    x, y = rng.uniform(0.3, 1.0, (5, 1)), rng.uniform(0.0, 0.7, (5, 1))
+    one = improvement_estimate(x, y, resamples=1000, seed=4, unit="seed")
+    repeated = improvement_estimate(np.hstack([x, x]), np.hstack([y, y]), resamples=1000,
+                                    seed=4, unit="seed")
+    assert repeated == pytest.approx(one)
+    per_run = improvement_estimate(np.hstack([x, x]), np.hstack([y, y]), resamples=1000,
+                                   seed=4, unit="run")
+    assert per_run.point == pytest.approx(one.point)
+    assert per_run.high - per_run.low < one.high - one.low
+    assert improvement_estimate(x, y, resamples=200, seed=4, unit="seed") == \
+        improvement_estimate(x, y, resamples=200, seed=4, unit="seed")  # reproducible
+    # Any statistic likewise, e.g. the mean: two settings in which every seed repeats itself
+    # resample as one.
+    scores = rng.uniform(size=(6, 1))
+    twice = interval_estimate(np.hstack([scores, scores]), np.mean, resamples=500, seed=2,
+                              unit="seed")
+    assert twice == pytest.approx(interval_estimate(scores, np.mean, resamples=500, seed=2,
+                                                    unit="seed"))
+    with pytest.raises(ValueError, match="unit='task' is invalid; allowed: run, seed"):
+        improvement_estimate(x, y, unit="task")
+
+
+def test_seed_bootstrap_of_a_trend_draws_each_seed_once_for_both_task_sets():
+    rng = np.random.default_rng(5)
+    x, y = rng.uniform(0.3, 1.0, (5, 2)), rng.uniform(0.0, 0.7, (5, 2))
+    # The same scores at both ends: every resample's change is exactly 0 when a seed is
+    # drawn for both ends at once; drawn per run the two ends differ.
+    assert improvement_change_estimate((x, y), (x, y), resamples=300, unit="seed") == \
+        pytest.approx((0.0, 0.0, 0.0))
+    per_run = improvement_change_estimate((x, y), (x, y), resamples=300, unit="run")
+    assert per_run.low < 0.0 < per_run.high
+    with pytest.raises(ValueError, match="X has 5 runs in first and 4 in last"):
+        improvement_change_estimate((x, y), (x[:4], y), resamples=10, unit="seed")
 
 
 def test_performance_profiles_count_runs_above_each_threshold():

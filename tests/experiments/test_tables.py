@@ -4,7 +4,13 @@ import numpy as np
 import pytest
 
 from aac_rl.experiments.results import Curves
-from aac_rl.experiments.tables import TableOptions, columns, markdown_table, table_row
+from aac_rl.experiments.tables import (
+    TableOptions,
+    columns,
+    markdown_table,
+    seed_matrix,
+    table_row,
+)
 
 
 def curves():
@@ -57,6 +63,15 @@ def test_drops_count_the_evaluations_lost_after_reaching_the_threshold():
     assert row["frames to 80% success"] == "3 ± 1 (2/3)"  # seed 0 first at 2, seed 1 at 4
 
 
+def test_seed_matrix_lines_up_each_seed_across_settings():
+    # setting 0 ran seeds 0-2, setting 1 seeds 3, 1, 2 (in that order): rows = seeds 1, 2
+    matrix = seed_matrix([np.array([0.0, 0.1, 0.2]), np.array([1.3, 1.1, 1.2])],
+                         [(0, 1, 2), (3, 1, 2)])
+    np.testing.assert_allclose(matrix, [[0.1, 1.1], [0.2, 1.2]])
+    with pytest.raises(ValueError, match="share no seed"):
+        seed_matrix([np.zeros(1), np.zeros(1)], [(0,), (1,)])
+
+
 def test_markdown_layout():
     text = markdown_table(["a", "b"], [["1", "2"], ["3", "4"]])
     assert text.splitlines() == ["| a | b |", "|---|---|", "| 1 | 2 |", "| 3 | 4 |"]
@@ -65,7 +80,8 @@ def test_markdown_layout():
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [({"success_threshold": 0.0}, "success_threshold=0.0"), ({"final_window": 0}, "final_window"),
-     ({"confidence": 1.0}, "confidence=1.0"), ({"bootstrap_resamples": 0}, "bootstrap_resamples")],
+     ({"confidence": 1.0}, "confidence=1.0"), ({"bootstrap_resamples": 0}, "bootstrap_resamples"),
+     ({"bootstrap_unit": "task"}, "bootstrap_unit='task' is invalid; allowed: run, seed")],
 )
 def test_bad_options(kwargs, message):
     with pytest.raises(ValueError, match=message):
