@@ -19,7 +19,8 @@ What a resample draws is the *bootstrap unit* (``unit``):
   extend). Where the tasks pooled are settings run with the same seeds, and a seed's outcome
   carries over from one setting to the next (a seed that fails in one fails in the others),
   the per-cell draw counts each setting's copy of that seed as fresh evidence and its
-  interval is too narrow; the per-seed draw is not.
+  interval is too narrow (too wide where a seed's runs offset: good at one setting, bad at
+  the other); the per-seed draw keeps a seed's runs together.
 """
 
 from __future__ import annotations
@@ -165,10 +166,10 @@ def improvement_change_estimate(
             if a.shape[0] != b.shape[0]:
                 raise ValueError(f"{name} has {a.shape[0]} runs in first and {b.shape[0]} in "
                                  "last; allowed with unit='seed': the same seeds in both")
-        split0, split1 = x0.shape[1], y0.shape[1]
+        split = x0.shape[1]  # the tasks of ``first``: the same for X and Y
 
         def joined_change(x, y):
-            return change(x[:, :split0], y[:, :split1], x[:, split0:], y[:, split1:])
+            return change(x[:, :split], y[:, :split], x[:, split:], y[:, split:])
 
         x, y = np.hstack([x0, x1]), np.hstack([y0, y1])
         bootstrap = IndependentSamplesBootstrap(x, y, seed=seed)
