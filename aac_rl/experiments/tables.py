@@ -144,8 +144,8 @@ def aggregate_rows(curves: Mapping[str, Sequence[Curves]], options: TableOptions
                    ) -> list[list[str]]:
     """One row per algorithm over several settings (its ``Curves``, one per setting, in the
     same order for every algorithm): the final success rates as a (seeds, settings) score
-    matrix on the seeds all its settings have, summarised by rliable with bootstrap
-    intervals."""
+    matrix on the seeds all its settings have, summarised by rliable's statistics with
+    bootstrap intervals (``options.bootstrap_unit``)."""
     matrices = {name: success_matrix(per_setting, options) for name, per_setting in curves.items()}
     rows = []
     for name, scores in matrices.items():
