@@ -23,9 +23,32 @@ def make_agent(
     env: EnvBase,
     device: str = "cpu",
     seeds: Sequence[int] | None = None,
+    weights_seeds: Sequence[int] | None = None,
 ) -> PopulationAgent:
     """The agent of a population, one run per seed (``None``: one run, initialised from the
-    global generator as it stands). ``env`` is one member's env."""
+    global generator as it stands). ``env`` is one member's env.
+
+    ``weights_seeds`` (default: ``seeds``): run ``n`` draws its initial weights under
+    ``weights_seeds[n]``, and the global generator is left where a build under ``seeds``
+    leaves it, so that whatever is drawn after it (random start actions, exploration noise,
+    minibatches) is exactly the runs of ``seeds``' own. The networks are small: the build
+    that only advances the generator is cheaper than predicting where it would end.
+    """
+    if weights_seeds is None or list(weights_seeds) == list(seeds or []):
+        return _build_agent(config, env, device, seeds)
+    if seeds is None or len(weights_seeds) != len(seeds):
+        raise ValueError(
+            f"weights_seeds={list(weights_seeds)} needs one weights seed per seed "
+            f"(seeds={None if seeds is None else list(seeds)})"
+        )
+    agent = _build_agent(config, env, device, weights_seeds)
+    _build_agent(config, env, device, seeds)  # discarded: it only advances the generator
+    return agent
+
+
+def _build_agent(
+    config: AlgorithmConfig, env: EnvBase, device: str, seeds: Sequence[int] | None
+) -> PopulationAgent:
     if isinstance(config, AdInfoHRLConfig):
         if seeds is not None and len(seeds) > 1:
             raise ValueError(

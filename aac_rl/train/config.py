@@ -43,6 +43,12 @@ class RunConfig:
     """Train these seeds as one population in one process (``seeds=[0,1,2,3,4]``); each
     member writes a single run's folder, ``<output_dir>/seed<s>``. With ``init_from`` a
     population folder, each member starts from that population's member of its seed."""
+    weights_seed_offset: int = 0
+    """The run of seed ``s`` draws its networks' initial weights under seed ``s`` + this, and
+    everything else under ``s``: its environments, random start actions, exploration noise and
+    minibatches are exactly those of the run of seed ``s`` with offset 0. It separates what a
+    seed's outcome follows (``seed=3 weights_seed_offset=-3``: seed 3's data, seed 0's
+    weights). 0: one seed for both."""
     total_frames: int = 100_000
     """Environment frames collected in the whole run (paper: 1e5)."""
     frames_per_batch: int = 10
@@ -93,6 +99,13 @@ class RunConfig:
                     f"seeds={self.seeds} repeats {repeated}; allowed: distinct ints >= 0 "
                     "(two members with one seed would be the same run)"
                 )
+        # Every member's weights seed s + offset must be a seed too (an int >= 0).
+        check_int("weights_seed_offset", self.weights_seed_offset, -min(self.seeds or [self.seed]))
+        if self.weights_seed_offset and self.init_from is not None:
+            raise ValueError(
+                f"weights_seed_offset={self.weights_seed_offset} has no effect with init_from "
+                "(a re-train loads its initial weights); allowed with it: 0"
+            )
         check_device("device", self.device)
         for name in ("total_frames", "frames_per_batch", "buffer_size", "eval_every"):
             check_int(name, getattr(self, name), 1)

@@ -146,7 +146,8 @@ def train_population(
     # Builders: one member env (for specs) -> memory check -> agent -> its envs, the rest.
     spec_env = make_agent_env(first.env, first.randomization, None, seed=seeds[0])
     check_population_fits(spec_env, num_members, run.buffer_size, algo, run.device)
-    agent = make_agent(algo, spec_env, device=run.device, seeds=seeds)
+    weights_seeds = [seed + run.weights_seed_offset for seed in seeds]
+    agent = make_agent(algo, spec_env, device=run.device, seeds=seeds, weights_seeds=weights_seeds)
     spec_env.close()
     eval_seeds = [seed + EVAL_SEED_OFFSET for seed in seeds]
     eval_env = None  # built at the first evaluation (a resumed, finished run needs none)
