@@ -45,10 +45,11 @@ class RunConfig:
     population folder, each member starts from that population's member of its seed."""
     weights_seed_offset: int = 0
     """The run of seed ``s`` draws its networks' initial weights under seed ``s`` + this, and
-    everything else under ``s``: its environments, random start actions, exploration noise and
-    minibatches are exactly those of the run of seed ``s`` with offset 0. It separates what a
-    seed's outcome follows (``seed=3 weights_seed_offset=-3``: seed 3's data, seed 0's
-    weights). 0: one seed for both."""
+    every other random draw under ``s``: its environments' seeds, random start actions,
+    exploration-noise and minibatch draws are exactly those of the run of seed ``s`` with offset
+    0 (what the policy makes of them differs with its weights). It separates what a seed's
+    outcome follows (``seed=3 weights_seed_offset=-3``: seed 3's data, seed 0's weights). 0: one
+    seed for both."""
     total_frames: int = 100_000
     """Environment frames collected in the whole run (paper: 1e5)."""
     frames_per_batch: int = 10
