@@ -37,8 +37,8 @@ def _untrained(tiny_overrides, tmp_path, algo, seeds, run, *extra):
     return state["agent"], buffer.storage[:50]
 
 
-def _flat(weights):
-    return {key: value for key, value in _leaves(weights)}
+def _flat(state):
+    return dict(_leaves(state))
 
 
 def _leaves(tree, prefix=""):
