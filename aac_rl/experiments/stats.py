@@ -10,6 +10,13 @@ Scores are arranged as rliable expects: ``(runs, tasks)``, one score per run and
 seed's mean over its last evaluations); a 1-D array is one task. Standard deviations
 elsewhere are population ones (``ddof=0``), the same as the ±std bands of the curves.
 
+The resampling is rliable's (and arch's); the two statistics evaluated once per resample, the
+IQM and the probability of improvement, are rliable's definitions written in numpy. rliable
+computes them through SciPy (``trim_mean``; ``mannwhitneyu``, which also works out a p-value
+that is discarded), whose per-call argument handling costs ~1 ms: with 2000 resamples per
+interval that overhead was most of a report's time. The numpy versions give the same floats
+(checked against rliable's in the tests; ``benchmarks/stats_speed.py`` times both).
+
 What a resample draws is the *bootstrap unit* (``unit``):
 
 - ``"run"`` (rliable's default): every ``(run, task)`` cell on its own, independently from
@@ -53,7 +60,29 @@ def interquartile_mean(scores: np.ndarray) -> float:
     scores = np.asarray(scores, dtype=float)
     if scores.size == 0:
         raise ValueError("interquartile_mean of no values")
-    return float(rly_metrics.aggregate_iqm(scores))
+    return float(_iqm(scores))
+
+
+def _iqm(scores: np.ndarray) -> float:
+    """rliable's ``aggregate_iqm`` (SciPy's ``trim_mean(scores, 0.25, axis=None)``): the same
+    partition of the pooled scores, so the same float; NaN if any score is NaN."""
+    pooled = scores.ravel()
+    if np.isnan(pooled).any():
+        return np.nan
+    cut = int(0.25 * pooled.size)
+    kept = slice(cut, pooled.size - cut)
+    return np.partition(pooled, (kept.start, kept.stop - 1))[kept].mean()
+
+
+def _probability_of_improvement(x: np.ndarray, y: np.ndarray) -> float:
+    """rliable's ``probability_of_improvement``: per task the Mann-Whitney U of X over Y -- the
+    pairs (x, y) with x > y, ties counting half -- over the number of pairs, then the mean
+    over tasks; NaN if any score is NaN."""
+    if np.isnan(x).any() or np.isnan(y).any():
+        return np.nan
+    pairs_x, pairs_y = x[:, None, :], y[None, :, :]
+    wins = (pairs_x > pairs_y).sum(axis=(0, 1)) + 0.5 * (pairs_x == pairs_y).sum(axis=(0, 1))
+    return (wins / (x.shape[0] * y.shape[0])).mean()
 
 
 def optimality_gap(scores: np.ndarray, target: float = 1.0) -> float:
@@ -73,7 +102,7 @@ def probability_of_improvement(scores_x: np.ndarray, scores_y: np.ndarray) -> fl
     if x.shape[1] != y.shape[1]:
         raise ValueError(f"scores_x has {x.shape[1]} tasks and scores_y {y.shape[1]}; "
                          "allowed: the same tasks")
-    return float(rly_metrics.probability_of_improvement(x, y))
+    return float(_probability_of_improvement(x, y))
 
 
 def interval_estimate(
@@ -123,7 +152,7 @@ def improvement_estimate(
     _check_bootstrap(resamples, confidence, unit)
 
     def func(a, b):
-        return np.array([rly_metrics.probability_of_improvement(a, b)])
+        return np.array([_probability_of_improvement(a, b)])
 
     if unit == "seed":
         bootstrap = IndependentSamplesBootstrap(x, y, seed=seed)
@@ -157,8 +186,8 @@ def improvement_change_estimate(
     _check_bootstrap(resamples, confidence, unit)
 
     def change(x0, y0, x1, y1):
-        return np.array([rly_metrics.probability_of_improvement(x1, y1)
-                         - rly_metrics.probability_of_improvement(x0, y0)])
+        return np.array([_probability_of_improvement(x1, y1)
+                         - _probability_of_improvement(x0, y0)])
 
     if unit == "seed":
         (x0, y0), (x1, y1) = pairs

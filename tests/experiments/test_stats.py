@@ -27,6 +27,28 @@ def test_interquartile_mean_trims_a_quarter_from_each_end():
         interquartile_mean([])
 
 
+def test_the_numpy_statistics_give_rliables_floats():
+    """The IQM and P(X > Y) are computed in numpy, not through rliable's SciPy calls (for
+    speed); on scores like the study's -- success rates in tenths, so many ties -- and on
+    continuous ones, of every shape a report passes, they must return rliable's floats."""
+    from rliable import metrics as rly_metrics
+
+    rng = np.random.default_rng(0)
+    for trial in range(300):
+        runs_x, runs_y, tasks = rng.integers(1, 11, size=3)
+        tasks = min(tasks, 4)
+        x, y = rng.random((runs_x, tasks)), rng.random((runs_y, tasks))
+        if trial % 2:  # ten evaluation episodes: rates in tenths, ties within and across
+            x, y = np.round(x, 1), np.round(y, 1)
+        assert interquartile_mean(x) == rly_metrics.aggregate_iqm(x)
+        assert probability_of_improvement(x, y) == rly_metrics.probability_of_improvement(x, y)
+        assert probability_of_improvement(x, x) == 0.5
+    x[0, 0] = np.nan  # SciPy propagates a NaN; so do they
+    assert np.isnan(interquartile_mean(x)) and np.isnan(rly_metrics.aggregate_iqm(x))
+    assert np.isnan(probability_of_improvement(x, y))
+    assert np.isnan(probability_of_improvement(y, x))
+
+
 def test_optimality_gap_is_the_mean_shortfall_from_the_target():
     assert optimality_gap([[0.5], [1.0], [1.2]]) == pytest.approx((0.5 + 0 + 0) / 3)
     assert optimality_gap(np.ones((5, 3))) == 0.0
