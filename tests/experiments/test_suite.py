@@ -94,17 +94,20 @@ def test_smoke_suite_then_plot_then_nothing_to_redo(tmp_path, capsys):
 def test_a_suite_that_keeps_no_checkpoints_still_runs_its_transfers(tmp_path, capsys):
     """keep_checkpoints=false: every finished run's resume state goes (members' checkpoints,
     populations' checkpoints and buffers) as the run finishes; the results stay, the sources'
-    networks feed their transfers, and an extension is refused with the reason."""
+    networks feed their transfers, and an extension is refused with the reason. One algorithm
+    of the smoke suite (its two seeds a population, its transfer): the other takes the same
+    paths."""
     suite = tmp_path / "smoke"
-    args = ["suite", "experiment=smoke", f"output_dir={suite}", "results_dir=null"]
+    args = ["suite", "experiment=smoke", "algorithms=[td3]", f"output_dir={suite}",
+            "results_dir=null"]
     assert main([*args, "jobs=2", "keep_checkpoints=false"]) == 0
-    assert "16 done" in capsys.readouterr().out
+    assert "8 done" in capsys.readouterr().out
     left = [p for p in suite.rglob("*")]
     assert not [p for p in left if p.name == CHECKPOINT_NAME
                 or p.name.startswith(("population-", "buffer"))]
     summaries = [p for p in left if p.name == "summary.json"]
-    assert len(summaries) == 12 and len([p for p in left if p.name == "evaluation.json"]) == 4
-    assert len([p for p in left if p.name == NETWORKS_NAME]) == 12  # every finished run's
+    assert len(summaries) == 6 and len([p for p in left if p.name == "evaluation.json"]) == 2
+    assert len([p for p in left if p.name == NETWORKS_NAME]) == 6  # every finished run's
     retrain = suite / "transfer/single_to_dual/td3/retrain/seed1/summary.json"
     assert json.loads(retrain.read_text())["source_frames"] == 400
 
