@@ -1,0 +1,161 @@
+seed: 9
+seeds: null
+weights_seed_offset: 0
+total_frames: 15000
+frames_per_batch: 10
+utd_ratio: 1.0
+buffer_size: 1000000
+eval_every: 1000
+eval_episodes: 10
+checkpoint_every: 10000
+save_replay_buffer: true
+init_from: null
+transfer_learning_starts: 0
+transfer_critic_warmup: 0
+output_dir: /work/suites/seeds10_f05_c05_aac_k3/train/aac_k3/search_single_f05_c05/seed9
+device: cpu
+progress: false
+env:
+  n_pegs: 1
+  hole_diameter_mm: 30.0
+  clearance_mm: 0.5
+  hole_depth_mm: 45.0
+  peg_length_mm: 50.0
+  peg_mass_kg: 0.1
+  chamfer_mm: 2.0
+  chamfer_angle_deg: 60.0
+  wall_mm: 8.0
+  n_sectors: 16
+  peg_spacing_mm: 70.0
+  hole_noise_mm: 3.5
+  start_height_mm: 5.0
+  init_rot_noise_deg: 0.5
+  friction: 0.5
+  timestep_s: 0.002
+  n_substeps: 10
+  episode_steps: 200
+  goal_depth_mm: 40.0
+  stiffness_n_per_m: 3000.0
+  rot_stiffness_nm_per_rad: 60.0
+  workspace_xy_mm: 20.0
+  workspace_up_mm: 50.0
+  workspace_rot_deg: 10.0
+  robot: cartesian
+  arm_kp:
+  - 8000.0
+  - 8000.0
+  - 5000.0
+  - 400.0
+  - 400.0
+  - 200.0
+  arm_kd:
+  - 800.0
+  - 800.0
+  - 400.0
+  - 20.0
+  - 20.0
+  - 10.0
+  arm_joint_step_deg:
+  - 0.05
+  - 0.05
+  - 0.05
+  - 0.2
+  - 0.2
+  - 0.2
+  arm_joint_velocity_deg_s:
+  - 2.5
+  - 2.5
+  - 2.5
+  - 10.0
+  - 10.0
+  - 10.0
+  arm_stiffness:
+  - 3000.0
+  - 3000.0
+  - 3000.0
+  - 60.0
+  - 60.0
+  - 60.0
+  arm_damping: null
+  arm_stiffness_action: false
+  arm_stiffness_scale_max: 4.0
+  arm_wrist_stiffness:
+  - 3000.0
+  - 3000.0
+  - 3000.0
+  - 60.0
+  - 60.0
+  - 60.0
+  arm_nullspace_kp: 50.0
+  force_limit_xy_n: 50.0
+  force_limit_z_n: 100.0
+  torque_limit_nm: 3.0
+  step_reward: -0.01
+  success_reward: 1.0
+  unsafe_reward: -1.0
+  ft_noise_n: 0.0
+  ft_noise_torque_arm_m: 0.05
+  ft_force_bias_n:
+  - 0.0
+  - 0.0
+  - 0.0
+  ft_torque_bias_nm:
+  - 0.0
+  - 0.0
+  - 0.0
+  ft_filter_window: 1
+  action_mode: residual_additive
+  action_pos_scale_mm: 2.0
+  action_rot_scale_deg: 1.0
+  force_target_n: 15.0
+  force_gain_mm_per_n: 0.1
+  comply_xy_mm_per_n: 0.2
+  comply_rot_deg_per_nm: 2.0
+  center_gain: 0.05
+  randomization:
+    friction: null
+    clearance_mm: null
+    hole_noise_mm: null
+    ft_noise_n: null
+algo:
+  algo: aac
+  hidden_sizes:
+  - 400
+  - 300
+  actor_lr: 0.001
+  critic_lr: 0.001
+  gamma: 0.99
+  tau: 0.005
+  batch_size: 200
+  init_random_frames: 1000
+  exploration_noise: 0.1
+  policy_noise: 0.2
+  noise_clip: 0.2
+  policy_delay: 2
+  loss_function: l2
+  num_snapshots: 3
+  snapshot_source: online
+  snapshot_interval: 1
+  snapshot_reduction: mean_of_min
+  deactivate_vmap: false
+  critic_inputs: []
+  observation_key: observation
+  observation_scale:
+  - 2
+  - 2
+  - 20
+  - 5
+  - 5
+  - 5
+  - 5
+  - 5
+  - 10
+  - 0.2
+  - 0.2
+  - 0.2
+  actor_last_layer_init: 0
+logger:
+  backend: csv
+  project: aac_rl
+  mode: offline
+resume: null
