@@ -35,8 +35,7 @@ def test_the_numpy_statistics_give_rliables_floats():
 
     rng = np.random.default_rng(0)
     for trial in range(300):
-        runs_x, runs_y, tasks = rng.integers(1, 11, size=3)
-        tasks = min(tasks, 4)
+        (runs_x, runs_y), tasks = rng.integers(1, 11, size=2), rng.integers(1, 5)
         x, y = rng.random((runs_x, tasks)), rng.random((runs_y, tasks))
         if trial % 2:  # ten evaluation episodes: rates in tenths, ties within and across
             x, y = np.round(x, 1), np.round(y, 1)
